@@ -1,0 +1,30 @@
+"""The paper's goal-reaching tasks as gymnasium environments.
+
+Importing this module registers exactly these ids (horizon 50, as in the paper):
+
+- ``GoalFourRooms-v0``: point mass in four rooms (MuJoCo)
+- ``GoalPusher-v0``: end effector pushing a puck (MuJoCo)
+- ``GoalLunarLander-v0``: goal-conditioned Box2D Lunar Lander, ``Discrete(4)`` actions
+- ``GoalLunarLanderContinuous-v0``: the same with ``Box(2)`` actions
+
+Use them from the command line with ``--gym-packages sb3_gcsl.envs`` (rl_zoo3) or ``import sb3_gcsl.envs``.
+"""
+
+from gymnasium.envs.registration import register
+
+GOAL_ENV_HORIZON = 50
+
+register(id="GoalFourRooms-v0", entry_point="sb3_gcsl.envs.four_rooms:GoalFourRoomsEnv", max_episode_steps=GOAL_ENV_HORIZON)
+register(id="GoalPusher-v0", entry_point="sb3_gcsl.envs.pusher:GoalPusherEnv", max_episode_steps=GOAL_ENV_HORIZON)
+register(
+    id="GoalLunarLander-v0",
+    entry_point="sb3_gcsl.envs.lunar_lander:GoalLunarLanderEnv",
+    max_episode_steps=GOAL_ENV_HORIZON,
+    kwargs={"continuous": False},
+)
+register(
+    id="GoalLunarLanderContinuous-v0",
+    entry_point="sb3_gcsl.envs.lunar_lander:GoalLunarLanderEnv",
+    max_episode_steps=GOAL_ENV_HORIZON,
+    kwargs={"continuous": True},
+)
