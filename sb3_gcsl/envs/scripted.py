@@ -9,7 +9,13 @@ of the current observation and goal, with an SB3-style ``predict`` that accepts 
 
 import numpy as np
 
-from sb3_gcsl.envs import four_rooms
+from sb3_gcsl.envs import four_rooms, pusher
+
+
+def _step_towards(position: np.ndarray, target: np.ndarray, max_step: float) -> np.ndarray:
+    """Action moving ``position`` straight at ``target``, scaled down (direction kept) to fit in [-1, 1]^d."""
+    action = (target - position) / max_step
+    return (action / max(1.0, np.abs(action).max())).astype(np.float32)
 
 
 class ScriptedGoalPolicy:
@@ -55,7 +61,7 @@ class FourRoomsScriptedPolicy(ScriptedGoalPolicy):
     Rooms are told apart by the signs of (x, y). To leave a room it first heads for a point in front of
     the doorway on the route (the shorter of the two routes to the diagonal room), then, once lined up
     with the passage, for a point just beyond it; crossing the wall changes the room and thus the target.
-    Each action is the displacement to the target divided by the largest displacement per step (clipped).
+    Each action heads straight for the target at full speed, or less when one step gets there.
     """
 
     # How far in front of / beyond the doorway centre the two waypoints lie, and how well lined up with
@@ -101,5 +107,49 @@ class FourRoomsScriptedPolicy(ScriptedGoalPolicy):
         return door - self.approach_distance * direction
 
     def act(self, state: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        target = self._waypoint(state, goal)
-        return np.clip((target - state) / four_rooms.MAX_STEP_DISPLACEMENT, -1.0, 1.0).astype(np.float32)
+        return _step_towards(state, self._waypoint(state, goal), four_rooms.MAX_STEP_DISPLACEMENT)
+
+
+class PusherScriptedPolicy(ScriptedGoalPolicy):
+    """
+    Pushing controller for ``GoalPusher-v0``: get behind the puck, then push it along the line to the goal.
+
+    "Behind" is the point one contact distance (plus a margin) from the puck on the side opposite the goal.
+    Far from it, the hand walks around the puck on a circle, at most 45 degrees per waypoint so that the
+    chords clear the puck; lined up behind it, the hand heads for the point where it would stand with the
+    puck on the goal. The line is recomputed every step, which corrects the puck's sideways drift.
+    It stops once the puck is within ``stop_distance`` of its goal (the hand goal is ignored).
+    """
+
+    # Clearance between hand and puck when repositioning, how far off the pushing line the hand may be
+    # while pushing, and the puck-goal distance at which pushing stops (success radius: 0.05 m).
+    margin = 0.01
+    lined_up_tolerance = 0.015
+    stop_distance = 0.02
+    max_turn = np.pi / 4
+
+    def act(self, state: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        hand, puck, puck_goal = state[:2], state[2:4], goal[2:4]
+        to_goal = puck_goal - puck
+        distance = np.linalg.norm(to_goal)
+        if distance < self.stop_distance:
+            return np.zeros(2, dtype=np.float32)
+        direction = to_goal / distance
+        offset = hand - puck
+        behind = -direction
+        # Signed distance of the hand from the pushing line, and how far behind the puck it is.
+        across = offset[0] * behind[1] - offset[1] * behind[0]
+        along = offset @ behind
+        if along > 0 and abs(across) <= self.lined_up_tolerance:
+            target = puck_goal - pusher.CONTACT_DISTANCE * direction
+        else:
+            radius = pusher.CONTACT_DISTANCE + 2 * self.margin
+            hand_angle = np.arctan2(offset[1], offset[0])
+            turn = np.arctan2(behind[1], behind[0]) - hand_angle
+            turn = (turn + np.pi) % (2 * np.pi) - np.pi
+            if abs(turn) <= self.max_turn:
+                target = puck + (pusher.CONTACT_DISTANCE + self.margin) * behind
+            else:
+                angle = hand_angle + np.sign(turn) * self.max_turn
+                target = puck + radius * np.array([np.cos(angle), np.sin(angle)])
+        return _step_towards(hand, target, pusher.ACTION_SCALE)
