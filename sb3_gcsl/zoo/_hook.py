@@ -1,0 +1,96 @@
+"""
+Import hook that registers GCSL in the RL Baselines3 Zoo.
+
+rl_zoo3 has no plugin mechanism: ``--algo`` choices are the keys of ``rl_zoo3.utils.ALGOS`` and Optuna samplers
+live in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` / ``HYPERPARAMS_CONVERTER``. The one line of
+``sb3_gcsl_zoo.pth`` (:data:`PTH_LINE`), run by ``site`` at every interpreter start, puts a stateless finder at the
+front of ``sys.meta_path`` that ignores every import except the modules of :data:`REGISTRATIONS`. For those it
+imports this module and defers to :func:`find_spec`, which finds the real module and wraps its loader so that the
+registration runs right after the module has executed, before anyone can read the dicts. An interpreter that never
+imports rl_zoo3 never imports this module, nor sb3_gcsl.
+"""
+
+from collections.abc import Callable, Sequence
+from importlib.machinery import ModuleSpec, PathFinder
+from types import ModuleType
+from typing import Any
+
+PTH_NAME = "sb3_gcsl_zoo.pth"
+
+
+def _register_algorithm(utils: ModuleType) -> None:
+    """
+    Add ``gcsl`` to ``rl_zoo3.utils.ALGOS`` (the dict ``train``, ``enjoy`` and ``exp_manager`` share).
+
+    :param utils: the freshly executed ``rl_zoo3.utils``
+    """
+    from sb3_gcsl import GCSL
+
+    utils.ALGOS["gcsl"] = GCSL
+
+
+def _register_sampler(hyperparams_opt: ModuleType) -> None:
+    """
+    Add the GCSL sampler (``-optimize``) and converter (``--trial-id``) to ``rl_zoo3.hyperparams_opt``.
+
+    :param hyperparams_opt: the freshly executed ``rl_zoo3.hyperparams_opt``
+    """
+    from sb3_gcsl.zoo.sampler import convert_gcsl_params, sample_gcsl_params
+
+    hyperparams_opt.HYPERPARAMS_SAMPLER["gcsl"] = sample_gcsl_params
+    hyperparams_opt.HYPERPARAMS_CONVERTER["gcsl"] = convert_gcsl_params
+
+
+REGISTRATIONS: dict[str, Callable[[ModuleType], None]] = {
+    "rl_zoo3.utils": _register_algorithm,
+    "rl_zoo3.hyperparams_opt": _register_sampler,
+}
+
+# Kept free of imports (``sys`` is always loaded) and of work beyond a tuple lookup per import, since it runs in
+# every interpreter of the environment.
+PTH_LINE = (
+    "import sys; sys.meta_path.insert(0, type('Sb3GcslZooFinder', (), {'find_spec': staticmethod("
+    "lambda name, path=None, target=None: __import__('sb3_gcsl.zoo._hook', fromlist=['find_spec'])"
+    f".find_spec(name, path, target) if name in {tuple(REGISTRATIONS)!r} else None)}})())\n"
+)
+
+
+class _RegisteringLoader:
+    """
+    Loader that runs the module's own loader, then a registration on the executed module.
+    Every other loader attribute (``get_source``, ``get_code``, ``is_package``, ...) is the wrapped loader's.
+
+    :param loader: the module's loader
+    :param register: called with the module once it has executed
+    """
+
+    def __init__(self, loader: Any, register: Callable[[ModuleType], None]) -> None:
+        self.loader = loader
+        self.register = register
+
+    def create_module(self, spec: ModuleSpec) -> ModuleType | None:
+        return self.loader.create_module(spec)
+
+    def exec_module(self, module: ModuleType) -> None:
+        self.loader.exec_module(module)
+        self.register(module)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.loader, name)
+
+
+def find_spec(fullname: str, path: Sequence[str] | None, target: ModuleType | None = None) -> ModuleSpec | None:
+    """
+    ``MetaPathFinder.find_spec`` for the modules of :data:`REGISTRATIONS`: the spec the path-based finder gives,
+    with its loader wrapped to register GCSL after execution.
+
+    :param fullname: a key of :data:`REGISTRATIONS`
+    :param path: the parent package's ``__path__`` (``rl_zoo3.__path__``)
+    :param target: the module being reloaded, if any
+    :return: the wrapped spec, or None (the next finders then look) if the path-based finder finds nothing
+    """
+    spec = PathFinder.find_spec(fullname, path, target)
+    if spec is None or spec.loader is None:
+        return spec
+    spec.loader = _RegisteringLoader(spec.loader, REGISTRATIONS[fullname])
+    return spec
