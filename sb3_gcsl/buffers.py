@@ -1,0 +1,209 @@
+"""Replay buffer that relabels stored trajectories with the states they actually reached."""
+
+import warnings
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import BaseBuffer
+from stable_baselines3.common.type_aliases import TensorDict
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
+
+from sb3_gcsl.common.spaces import check_goal_observation_space
+
+
+class GCSLReplayBufferSamples(NamedTuple):
+    """
+    A batch of relabeled tuples (s_t, a_t, g = s_{t+h}, h).
+
+    :param observations: observation dict at time t; ``desired_goal`` holds the relabeled goal
+        (the ``achieved_goal`` of the state h steps later)
+    :param actions: the actions taken at time t, as stored (scaled to [-1, 1] for Box spaces)
+    :param horizons: h, the number of steps from s_t to the goal state (long tensor, shape (batch,))
+    :param weights: per-sample weights of the supervised loss (float tensor, shape (batch,))
+    """
+
+    observations: TensorDict
+    actions: th.Tensor
+    horizons: th.Tensor
+    weights: th.Tensor
+
+
+class GCSLReplayBuffer(HerReplayBuffer):
+    """
+    Replay buffer for Goal-Conditioned Supervised Learning (Ghosh et al., 2021, Algorithm 1).
+
+    It stores whole trajectories, one column per env, and relabels on the fly: a sample is a stored state s_t,
+    its action a_t, a horizon h with 1 <= h <= (steps left in s_t's episode) and the goal g = achieved goal of
+    s_{t+h}. Every such (t, t+h) pair in the buffer is equally likely: the uniform distribution over the dataset
+    D of Algorithm 1 (for fixed-length episodes this is also "pick a trajectory, then two of its time steps").
+    Only finished episodes are sampled, so the unwritten future of a running episode is never used.
+
+    Memory: only the observation dict, the action and the *next* achieved goal (the goal of the last state of an
+    episode lives nowhere else) are stored, plus one int32 per transition, the number of later states in its
+    episode. There are no ``next_observations``, rewards, dones or info dicts, unlike ``HerReplayBuffer``.
+    When the buffer is full, new transitions overwrite the oldest ones; the surviving tail of a partly
+    overwritten episode stays usable, because relabeling only looks forward in time.
+
+    :param buffer_size: maximum number of stored transitions (over all envs)
+    :param observation_space: goal-conditioned ``Dict`` observation space
+    :param action_space: action space
+    :param env: the training env (unused for relabeling: GCSL needs no reward; kept for ``HerReplayBuffer`` API)
+    :param device: PyTorch device of the sampled tensors
+    :param n_envs: number of parallel envs
+    :param optimize_memory_usage: not supported (the buffer is already compact); must be False
+    :param max_relabel_horizon: largest relabeling horizon h; ``None`` for no limit, ``1`` for the paper's
+        inverse-model ablation
+    """
+
+    # Read by OffPolicyAlgorithm.load_replay_buffer; GCSL has no value targets, hence no timeout handling
+    handle_timeout_termination = False
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Dict,
+        action_space: spaces.Space,
+        env: VecEnv | None = None,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        max_relabel_horizon: int | None = None,
+    ):
+        check_goal_observation_space(observation_space)
+        if optimize_memory_usage:
+            raise ValueError("GCSLReplayBuffer does not support optimize_memory_usage=True; it stores no next_observations.")
+        if max_relabel_horizon is not None and (
+            not isinstance(max_relabel_horizon, (int, np.integer))
+            or isinstance(max_relabel_horizon, bool)
+            or max_relabel_horizon < 1
+        ):
+            raise ValueError(f"max_relabel_horizon must be None or an int >= 1, got {max_relabel_horizon!r}.")
+        if not isinstance(buffer_size, (int, np.integer)) or buffer_size < n_envs:
+            raise ValueError(f"buffer_size must be an int of at least n_envs={n_envs}, got {buffer_size!r}.")
+        # Skip HerReplayBuffer/DictReplayBuffer allocations (next_observations, infos, ...): only BaseBuffer's bookkeeping
+        BaseBuffer.__init__(self, buffer_size, observation_space, action_space, device, n_envs=n_envs)
+        self.env = env
+        self.max_relabel_horizon = max_relabel_horizon
+
+        self.observations = {
+            key: np.zeros((self.buffer_size, self.n_envs, *shape), dtype=observation_space[key].dtype)
+            for key, shape in self.obs_shape.items()
+        }
+        self.actions = np.zeros(
+            (self.buffer_size, self.n_envs, self.action_dim), dtype=self._maybe_cast_dtype(action_space.dtype)
+        )
+        goal_space = observation_space["achieved_goal"]
+        self.next_achieved_goals = np.zeros((self.buffer_size, self.n_envs, *goal_space.shape), dtype=goal_space.dtype)
+        # Number of later states in the transition's episode (0: its episode has not ended yet, so it is not sampled)
+        self.steps_to_end = np.zeros((self.buffer_size, self.n_envs), dtype=np.int32)
+        self._running_lengths = np.zeros(self.n_envs, dtype=np.int64)
+        self._longest_episode = 0
+
+    def add(  # type: ignore[override]
+        self,
+        obs: dict[str, np.ndarray],
+        next_obs: dict[str, np.ndarray],
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        """
+        Store one step of every env. ``next_obs`` must hold the true last observation of finished episodes
+        (SB3's ``terminal_observation``), which ``OffPolicyAlgorithm`` takes care of. Rewards and infos are ignored.
+
+        :param obs: observation dict before the step
+        :param next_obs: observation dict after the step
+        :param action: actions taken (scaled to [-1, 1] for Box spaces)
+        :param reward: unused
+        :param done: whether each env's episode ended with this step (terminated or truncated)
+        :param infos: unused
+        """
+        for key, value in obs.items():
+            self.observations[key][self.pos] = np.asarray(value).reshape((self.n_envs, *self.obs_shape[key]))
+        self.actions[self.pos] = np.asarray(action).reshape((self.n_envs, self.action_dim))
+        self.next_achieved_goals[self.pos] = np.asarray(next_obs["achieved_goal"]).reshape(self.next_achieved_goals.shape[1:])
+        self.steps_to_end[self.pos] = 0
+        self.pos += 1
+        if self.pos == self.buffer_size:
+            self.full = True
+            self.pos = 0
+        self._running_lengths += 1
+        for env_idx in np.flatnonzero(done):
+            self._end_episode(int(env_idx))
+
+    def _end_episode(self, env_idx: int) -> None:
+        """Make the just-finished episode of env ``env_idx`` sampleable (only its last ``buffer_size`` steps survive)."""
+        length = int(min(self._running_lengths[env_idx], self.buffer_size))
+        rows = (self.pos - length + np.arange(length)) % self.buffer_size
+        self.steps_to_end[rows, env_idx] = np.arange(length, 0, -1)
+        self._longest_episode = max(self._longest_episode, length)
+        self._running_lengths[env_idx] = 0
+
+    def truncate_last_trajectory(self) -> None:
+        """
+        End the running episode of every env where one is running, so that steps stored before a restart
+        (``load_replay_buffer``, a new ``learn`` that resets the env) are kept as a shorter trajectory and never
+        glued to the next episode.
+        """
+        running = np.flatnonzero(self._running_lengths > 0)
+        if len(running) > 0:
+            warnings.warn(f"The running trajectory of env(s) {running.tolist()} in the replay buffer was ended early.")
+        for env_idx in running:
+            self._end_episode(int(env_idx))
+
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> GCSLReplayBufferSamples:  # type: ignore[override]
+        """
+        Sample relabeled tuples uniformly over all valid (t, t+h) pairs of the stored episodes.
+
+        :param batch_size: number of tuples
+        :param env: VecNormalize wrapper whose observation statistics normalize the sample, if any
+        :return: observations with the relabeled goal in ``desired_goal``, actions, horizons and weights
+        """
+        rows, env_indices, horizons = self._sample_pairs(batch_size)
+        observations = {key: values[rows, env_indices] for key, values in self.observations.items()}
+        observations["desired_goal"] = self.next_achieved_goals[(rows + horizons - 1) % self.buffer_size, env_indices]
+        observations = self._normalize_obs(observations, env)  # type: ignore[assignment]
+        return GCSLReplayBufferSamples(
+            observations={key: self.to_torch(values) for key, values in observations.items()},
+            actions=self.to_torch(self.actions[rows, env_indices]),
+            horizons=self.to_torch(horizons),
+            weights=th.ones(batch_size, device=self.device),
+        )
+
+    def _sample_pairs(self, batch_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """
+        Draw (row, env, h) uniformly over valid pairs by rejection: a uniform slot and a uniform h in
+        [1, h_max] are kept when h is at most the slot's number of later states (capped by ``max_relabel_horizon``).
+        The cost depends on the batch size only, not on the number of stored transitions.
+        """
+        if self._longest_episode == 0:
+            raise RuntimeError(
+                "Unable to sample before the end of the first episode. Choose learning_starts larger than the "
+                "episode length, or make sure the env ends its episodes (e.g. a TimeLimit)."
+            )
+        n_rows = self.buffer_size if self.full else self.pos
+        rows, env_indices, horizons = (np.empty(0, dtype=np.int64) for _ in range(3))
+        while True:
+            h_max = self._longest_episode
+            if self.max_relabel_horizon is not None:
+                h_max = min(h_max, self.max_relabel_horizon)
+            for _ in range(100):
+                n_draws = 3 * (batch_size - len(rows)) + 16
+                cand_rows = np.random.randint(0, n_rows, size=n_draws)
+                cand_envs = np.random.randint(0, self.n_envs, size=n_draws)
+                cand_h = np.random.randint(1, h_max + 1, size=n_draws)
+                keep = cand_h <= self.steps_to_end[cand_rows, cand_envs]
+                rows = np.concatenate((rows, cand_rows[keep]))
+                env_indices = np.concatenate((env_indices, cand_envs[keep]))
+                horizons = np.concatenate((horizons, cand_h[keep]))
+                if len(rows) >= batch_size:
+                    return rows[:batch_size], env_indices[:batch_size], horizons[:batch_size]
+            # Rare: the longest episode ever seen was overwritten, so acceptance is low; refresh the bound
+            self._longest_episode = int(self.steps_to_end[:n_rows].max())
+            if self._longest_episode == 0:
+                break
+        raise RuntimeError("The replay buffer holds no finished episode any more (all were overwritten); enlarge buffer_size.")

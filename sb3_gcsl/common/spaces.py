@@ -1,0 +1,56 @@
+"""Checks of the goal-conditioned observation space shared by the buffer and the algorithm."""
+
+import numpy as np
+from gymnasium import spaces
+
+GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
+
+
+def check_goal_observation_space(observation_space: spaces.Space) -> None:
+    """
+    Raise a clear error unless ``observation_space`` is a goal-conditioned ``Dict`` space:
+    keys ``observation``, ``achieved_goal`` and ``desired_goal``, with goals of one shape.
+
+    :param observation_space: the environment's observation space
+    """
+    if not isinstance(observation_space, spaces.Dict):
+        raise TypeError(
+            f"GCSL needs a goal-conditioned env with a Dict observation space, got {type(observation_space).__name__}. "
+            "Wrap the env so that it returns {'observation', 'achieved_goal', 'desired_goal'} "
+            "(the gymnasium-robotics GoalEnv convention)."
+        )
+    missing = [key for key in GOAL_KEYS if key not in observation_space.spaces]
+    if missing:
+        raise ValueError(
+            f"The Dict observation space lacks the key(s) {missing}; it has {list(observation_space.spaces)}. "
+            f"GCSL relabels goals, so it needs all of {list(GOAL_KEYS)}."
+        )
+    for key in GOAL_KEYS:
+        if not isinstance(observation_space[key], spaces.Box):
+            raise TypeError(f"observation_space['{key}'] must be a Box, got {type(observation_space[key]).__name__}.")
+    achieved, desired = observation_space["achieved_goal"], observation_space["desired_goal"]
+    if achieved.shape != desired.shape:
+        raise ValueError(
+            f"achieved_goal has shape {achieved.shape} but desired_goal has shape {desired.shape}: GCSL uses reached "
+            "states as goals, so both must have the same shape."
+        )
+    if achieved.dtype != desired.dtype:
+        raise ValueError(
+            f"achieved_goal has dtype {achieved.dtype} but desired_goal has dtype {desired.dtype}; they must match."
+        )
+
+
+def check_finite_observation(observation: dict[str, np.ndarray], step: int) -> None:
+    """
+    Raise a ``ValueError`` naming the step and the key when a floating-point observation entry is NaN or infinite,
+    so that no non-finite value ever reaches the replay buffer.
+
+    :param observation: the (vectorised) observation dict returned by the env
+    :param step: the global step counter, for the message
+    """
+    for key, value in observation.items():
+        if np.issubdtype(value.dtype, np.floating) and not np.isfinite(value).all():
+            raise ValueError(
+                f"The env returned a non-finite value in observation['{key}'] at step {step}: {value}. "
+                "GCSL does not store or train on NaN/inf; fix the env (or clip it with a wrapper)."
+            )

@@ -1,0 +1,313 @@
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.base_class import maybe_make_env
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFrequencyUnit
+
+from sb3_gcsl.buffers import GCSLReplayBuffer
+from sb3_gcsl.common.spaces import check_finite_observation, check_goal_observation_space
+from sb3_gcsl.policies import GCSLPolicy, MultiInputPolicy
+
+SelfGCSL = TypeVar("SelfGCSL", bound="GCSL")
+
+
+class GCSL(OffPolicyAlgorithm):
+    """
+    Goal-Conditioned Supervised Learning (GCSL).
+
+    Paper: "Learning to Reach Goals via Iterated Supervised Learning", Ghosh et al., ICLR 2021
+    (https://arxiv.org/abs/1912.06088). Algorithm 1: run the goal-conditioned policy for an episode, store it,
+    relabel every (s_t, a_t) with a state s_{t+h} the episode actually reached (``GCSLReplayBuffer``), and maximise
+    log pi(a_t | s_t, s_{t+h} [, h]) over the buffer. No reward and no value function are used.
+    Defaults follow the authors' code: [400, 300] ReLU MLP over 3 bins per action dimension, Adam 5e-4,
+    batch 256, one gradient step per env step done after each episode, uniform random actions for the first
+    10,000 steps.
+
+    :param policy: the policy model to use (``"MultiInputPolicy"`` or a ``GCSLPolicy`` subclass)
+    :param env: the goal-conditioned env (Dict observation {observation, achieved_goal, desired_goal}),
+        or its registered id
+    :param learning_rate: learning rate of Adam, a float or a schedule of the remaining progress (1 to 0)
+    :param buffer_size: replay buffer capacity in transitions (authors: 20,000 trajectories of 50 steps)
+    :param learning_starts: number of env steps collected before the first gradient step
+    :param batch_size: minibatch size of each gradient step
+    :param train_freq: how much to collect between training blocks, as in SB3 (e.g. ``(1, "episode")``);
+        ``None`` means one episode with one env, and one episode length (the env's time limit, else 50) of steps
+        per env with several envs, since SB3 trains per episode only with one env
+    :param gradient_steps: gradient steps per training block; -1 means as many as env steps collected
+    :param random_exploration_steps: number of first env steps taken with uniformly random (discretized) actions
+        (actions are also random before ``learning_starts``)
+    :param exploration_alpha: stochastic actions are drawn from pi_explore proportional to pi^alpha (paper, A.1);
+        alpha < 1 explores more, 0 is uniform
+    :param exploration_epsilon: probability of replacing a stochastic action by a uniformly random one
+    :param replay_buffer_class: ``GCSLReplayBuffer`` or a subclass
+    :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``)
+    :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``n_bins``, ``discretization``,
+        ``horizon_conditioned``, ``max_horizon``, ...)
+    :param stats_window_size: window size for the rollout logging (success rate, episode length)
+    :param tensorboard_log: the log location for tensorboard (if None, no logging)
+    :param verbose: 0 no output, 1 info messages, 2 debug messages
+    :param seed: seed of the pseudo random generators
+    :param device: device of the policy ("cpu", "cuda", "auto")
+    :param _init_setup_model: whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MultiInputPolicy": MultiInputPolicy}
+    policy: GCSLPolicy
+    replay_buffer: GCSLReplayBuffer
+
+    def __init__(
+        self,
+        policy: str | type[GCSLPolicy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 5e-4,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 1_000,
+        batch_size: int = 256,
+        train_freq: int | tuple[int, str] | None = None,
+        gradient_steps: int = -1,
+        random_exploration_steps: int = 10_000,
+        exploration_alpha: float = 1.0,
+        exploration_epsilon: float = 0.0,
+        replay_buffer_class: type[GCSLReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        _check_hyperparameters(
+            learning_rate, buffer_size, learning_starts, batch_size, gradient_steps, random_exploration_steps,
+            exploration_alpha, exploration_epsilon, replay_buffer_class,
+        )  # fmt: skip
+        if env is not None:
+            env = maybe_make_env(env, verbose)
+            check_goal_observation_space(env.observation_space)
+        super().__init__(
+            policy,
+            env,
+            learning_rate,
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau=1.0,  # no target network
+            gamma=1.0,  # no bootstrapping
+            train_freq=train_freq or (1, "episode"),
+            gradient_steps=gradient_steps,
+            replay_buffer_class=replay_buffer_class or GCSLReplayBuffer,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            support_multi_env=True,
+            seed=seed,
+            sde_support=False,
+        )
+        self.random_exploration_steps = random_exploration_steps
+        self.exploration_alpha = exploration_alpha
+        self.exploration_epsilon = exploration_epsilon
+        self._episode_steps: np.ndarray | None = None
+
+        if self.env is not None:
+            horizon = _time_limit(self.env)
+            if train_freq is None and self.n_envs > 1:
+                self.train_freq = (horizon or 50, "step")
+            self._check_train_freq()
+            if horizon is not None and self.buffer_size < horizon * self.n_envs:
+                raise ValueError(
+                    f"buffer_size={self.buffer_size} cannot hold one episode ({horizon} steps) of each of the "
+                    f"{self.n_envs} envs; use at least {horizon * self.n_envs}."
+                )
+            if self.policy_kwargs.get("horizon_conditioned") and self.policy_kwargs.get("max_horizon") is None:
+                self.policy_kwargs["max_horizon"] = horizon
+        if _init_setup_model:
+            self._setup_model()
+
+    def _check_train_freq(self) -> None:
+        freq = self.train_freq if isinstance(self.train_freq, tuple) else (self.train_freq, "step")
+        if self.n_envs > 1 and str(getattr(freq[1], "value", freq[1])) == TrainFrequencyUnit.EPISODE.value:
+            raise ValueError(
+                f"train_freq={self.train_freq!r} counts episodes, which SB3 supports with one env only, but the env has "
+                f"{self.n_envs}. Use train_freq=None (one episode length of steps) or (n, 'step')."
+            )
+
+    def _setup_model(self) -> None:
+        if self.replay_buffer is None:
+            # Built here rather than in OffPolicyAlgorithm, whose HerReplayBuffer branch insists on an env:
+            # relabeling needs none, and rl_zoo3's enjoy loads models without one.
+            self.replay_buffer = self.replay_buffer_class(  # type: ignore[assignment]
+                self.buffer_size,
+                self.observation_space,
+                self.action_space,
+                env=self.env,
+                device=self.device,
+                n_envs=self.n_envs,
+                **self.replay_buffer_kwargs,
+            )
+        super()._setup_model()
+        self.policy.exploration_alpha = self.exploration_alpha
+        self.policy.exploration_epsilon = self.exploration_epsilon
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ):
+        resets_env = reset_num_timesteps or self._last_obs is None
+        if resets_env:
+            # The env restarts its episodes: close the stored running ones so they are not glued to new ones
+            self.replay_buffer.truncate_last_trajectory()
+            self._episode_steps = np.zeros(self.n_envs if self.env is None else self.env.num_envs, dtype=np.int64)
+        return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+
+    def _sample_action(
+        self,
+        learning_starts: int,
+        action_noise: ActionNoise | None = None,
+        n_envs: int = 1,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """
+        Uniformly random bins during the first ``max(learning_starts, random_exploration_steps)`` steps, then samples
+        of the exploratory policy. The stored action is exactly the executed one (a bin), so labels are exact.
+
+        :param learning_starts: steps before learning starts
+        :param action_noise: unused (GCSL explores through ``exploration_alpha`` / ``exploration_epsilon``)
+        :param n_envs: number of envs
+        :return: the env actions and the actions to store (scaled to [-1, 1] for Box spaces)
+        """
+        discretizer = self.policy.discretizer
+        if self.num_timesteps < max(learning_starts, self.random_exploration_steps):
+            buffer_actions = discretizer.labels_to_actions(discretizer.sample_uniform(n_envs)).numpy()
+        else:
+            obs_tensor, _ = self.policy.obs_to_tensor(self._last_obs)
+            with th.no_grad():
+                horizons = self.policy.remaining_horizons(self._episode_steps)
+                buffer_actions = self.policy.act(obs_tensor, horizons, deterministic=False).cpu().numpy()
+        return self.policy.to_env_actions(buffer_actions), buffer_actions
+
+    def _store_transition(
+        self,
+        replay_buffer: ReplayBuffer,
+        buffer_action: np.ndarray,
+        new_obs: np.ndarray | dict[str, np.ndarray],
+        reward: np.ndarray,
+        dones: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        check_finite_observation(new_obs, self.num_timesteps)  # type: ignore[arg-type]
+        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
+        self._episode_steps += 1
+        self._episode_steps[dones] = 0
+
+    def train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        """
+        Maximise the likelihood of the taken actions given the relabeled goals: one Adam step on the weighted
+        cross-entropy per minibatch.
+
+        :param gradient_steps: number of gradient steps
+        :param batch_size: minibatch size
+        """
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        discretizer = self.policy.discretizer
+        losses, accuracies, entropies = [], [], []
+        for _ in range(gradient_steps):
+            batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            labels = discretizer.actions_to_labels(batch.actions)
+            logits = self.policy(batch.observations, batch.horizons)
+            nll = discretizer.negative_log_likelihood(logits, labels)
+            loss = (batch.weights * nll).sum() / batch.weights.sum()
+
+            self.policy.optimizer.zero_grad()
+            loss.backward()
+            self.policy.optimizer.step()
+
+            with th.no_grad():
+                losses.append(loss)
+                accuracies.append((discretizer.mode(logits) == labels).all(dim=1).float().mean())
+                entropies.append(discretizer.entropy(logits).mean())
+
+        self._n_updates += gradient_steps
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/loss", th.stack(losses).mean().item())
+        self.logger.record("train/accuracy", th.stack(accuracies).mean().item())
+        self.logger.record("train/entropy", th.stack(entropies).mean().item())
+
+    def learn(
+        self: SelfGCSL,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "GCSL",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfGCSL:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_episode_steps"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        return ["policy", "policy.optimizer"], []
+
+
+def _time_limit(env) -> int | None:
+    """The episode length of the first env's ``TimeLimit`` (``spec.max_episode_steps``), if it has one."""
+    spec = env.get_attr("spec", indices=[0])[0]
+    return None if spec is None else spec.max_episode_steps
+
+
+def _check_hyperparameters(
+    learning_rate: float | Schedule,
+    buffer_size: int,
+    learning_starts: int,
+    batch_size: int,
+    gradient_steps: int,
+    random_exploration_steps: int,
+    exploration_alpha: float,
+    exploration_epsilon: float,
+    replay_buffer_class: type | None,
+) -> None:
+    """Raise a ``ValueError`` / ``TypeError`` naming the first invalid hyperparameter."""
+    for name, value, low in (
+        ("buffer_size", buffer_size, 1),
+        ("batch_size", batch_size, 1),
+        ("learning_starts", learning_starts, 0),
+        ("random_exploration_steps", random_exploration_steps, 0),
+        ("gradient_steps", gradient_steps, -1),
+    ):
+        if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+            raise TypeError(f"{name} must be an int, got {value!r}.")
+        if value < low:
+            raise ValueError(f"{name} must be at least {low}, got {value}.")
+    if not callable(learning_rate) and not (
+        isinstance(learning_rate, (int, float)) and np.isfinite(learning_rate) and learning_rate > 0
+    ):
+        raise ValueError(f"learning_rate must be a positive finite number or a schedule, got {learning_rate!r}.")
+    if not 0.0 <= exploration_alpha < np.inf:
+        raise ValueError(f"exploration_alpha must be a finite number >= 0 (1: sample pi itself), got {exploration_alpha!r}.")
+    if not 0.0 <= exploration_epsilon <= 1.0:
+        raise ValueError(f"exploration_epsilon must be a probability in [0, 1], got {exploration_epsilon!r}.")
+    if replay_buffer_class is not None and not (
+        isinstance(replay_buffer_class, type) and issubclass(replay_buffer_class, GCSLReplayBuffer)
+    ):
+        raise TypeError(f"replay_buffer_class must be GCSLReplayBuffer or a subclass, got {replay_buffer_class!r}.")

@@ -1,0 +1,199 @@
+"""Goal-conditioned policies over discretized actions."""
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, CombinedExtractor, create_mlp
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from torch import nn
+
+from sb3_gcsl.common.discretization import ActionDiscretizer
+
+
+class GCSLPolicy(BasePolicy):
+    """
+    Goal-conditioned policy pi(a | s, g [, h]): features of the observation dict (state and goal), optionally the
+    remaining horizon h, then an MLP that outputs logits over a discretized action grid (paper, Appendix A.1).
+
+    Acting with a horizon-conditioned policy (``horizon_conditioned=True``): ``predict`` uses its ``state`` argument
+    as the number of steps already taken in each env's episode (``None`` means 0) and returns it incremented, so
+    ``evaluate_policy``, rl_zoo3's ``enjoy`` or a loop that feeds back ``state`` and ``episode_start`` give the policy
+    h = ``max_horizon`` - steps taken. A loop that always passes ``state=None`` commands h = ``max_horizon``.
+
+    :param observation_space: goal-conditioned ``Dict`` observation space
+    :param action_space: ``Box`` (finite bounds), ``Discrete`` or ``MultiDiscrete``
+    :param lr_schedule: learning rate schedule (only its initial value is used to build the optimizer)
+    :param net_arch: hidden layer sizes (authors: [400, 300])
+    :param activation_fn: activation function of the hidden layers
+    :param n_bins: bins per Box action dimension: an int or one int per dimension (authors: 3)
+    :param discretization: ``"joint"``, ``"factorized"`` or ``"auto"`` (see ``ActionDiscretizer``)
+    :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
+    :param horizon_conditioned: feed the remaining horizon h / max_horizon as an input (the paper's time-varying policy)
+    :param max_horizon: episode length T; required when ``horizon_conditioned`` (GCSL fills it from the env's time limit)
+    :param features_extractor_class: features extractor for the observation dict
+    :param features_extractor_kwargs: keyword arguments of the features extractor
+    :param normalize_images: whether to divide image observations by 255
+    :param optimizer_class: optimizer class
+    :param optimizer_kwargs: keyword arguments of the optimizer, besides the learning rate
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Dict,
+        action_space: spaces.Space,
+        lr_schedule: Schedule,
+        net_arch: list[int] | None = None,
+        activation_fn: type[nn.Module] = nn.ReLU,
+        n_bins: int | Sequence[int] = 3,
+        discretization: str = "auto",
+        max_joint_actions: int = 100,
+        horizon_conditioned: bool = False,
+        max_horizon: int | None = None,
+        features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor,
+        features_extractor_kwargs: dict[str, Any] | None = None,
+        normalize_images: bool = True,
+        optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
+        optimizer_kwargs: dict[str, Any] | None = None,
+    ):
+        super().__init__(
+            observation_space,
+            action_space,
+            features_extractor_class,
+            features_extractor_kwargs,
+            optimizer_class=optimizer_class,
+            optimizer_kwargs=optimizer_kwargs,
+            normalize_images=normalize_images,
+            squash_output=isinstance(action_space, spaces.Box),
+        )
+        if horizon_conditioned and (not isinstance(max_horizon, (int, np.integer)) or max_horizon < 1):
+            raise ValueError(
+                f"horizon_conditioned=True needs max_horizon, the episode length, as an int >= 1 (got {max_horizon!r}). "
+                "Use an env with a TimeLimit or pass policy_kwargs=dict(max_horizon=...)."
+            )
+        self.net_arch = [400, 300] if net_arch is None else list(net_arch)
+        self.activation_fn = activation_fn
+        self.n_bins = n_bins
+        self.discretization = discretization
+        self.max_joint_actions = max_joint_actions
+        self.horizon_conditioned = horizon_conditioned
+        self.max_horizon = max_horizon
+        self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
+        # Exploration of stochastic actions (set by GCSL from its own arguments): pi^alpha, then epsilon-uniform
+        self.exploration_alpha = 1.0
+        self.exploration_epsilon = 0.0
+
+        self.features_extractor = self.make_features_extractor()
+        input_dim = self.features_extractor.features_dim + int(horizon_conditioned)
+        self.logits_net = nn.Sequential(*create_mlp(input_dim, self.discretizer.n_logits, self.net_arch, activation_fn))
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            net_arch=self.net_arch,
+            activation_fn=self.activation_fn,
+            n_bins=self.n_bins,
+            discretization=self.discretization,
+            max_joint_actions=self.max_joint_actions,
+            horizon_conditioned=self.horizon_conditioned,
+            max_horizon=self.max_horizon,
+            features_extractor_class=self.features_extractor_class,
+            features_extractor_kwargs=self.features_extractor_kwargs,
+            normalize_images=self.normalize_images,
+            optimizer_class=self.optimizer_class,
+            optimizer_kwargs=self.optimizer_kwargs,
+        )
+        return data
+
+    def forward(self, obs: PyTorchObs, horizons: th.Tensor | None = None) -> th.Tensor:
+        """
+        :param obs: observation dict; ``desired_goal`` is the goal to reach
+        :param horizons: remaining horizon of each sample (used only when ``horizon_conditioned``)
+        :return: action logits, shape (batch, discretizer.n_logits)
+        """
+        features = self.extract_features(obs, self.features_extractor)
+        if self.horizon_conditioned:
+            if horizons is None:
+                raise ValueError("This policy is horizon-conditioned: pass the remaining horizons.")
+            features = th.cat((features, horizons.float().reshape(-1, 1) / self.max_horizon), dim=1)
+        return self.logits_net(features)
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        batch_size = next(iter(observation.values())).shape[0]  # type: ignore[union-attr]
+        horizons = th.full((batch_size,), float(self.max_horizon or 1), device=self.device)
+        return self.act(observation, horizons, deterministic)
+
+    def act(self, obs: PyTorchObs, horizons: th.Tensor | None, deterministic: bool) -> th.Tensor:
+        """
+        :param obs: observation dict
+        :param horizons: remaining horizons (ignored unless ``horizon_conditioned``)
+        :param deterministic: take the most likely bin instead of sampling from the exploratory policy
+        :return: actions in the policy's action space (scaled to [-1, 1] for Box), shape (batch, *action_shape)
+        """
+        logits = self(obs, horizons)
+        if deterministic:
+            labels = self.discretizer.mode(logits)
+        else:
+            labels = self.discretizer.sample(logits, self.exploration_alpha, self.exploration_epsilon)
+        return self.discretizer.labels_to_actions(labels)
+
+    def remaining_horizons(self, steps_taken: np.ndarray) -> th.Tensor:
+        """
+        :param steps_taken: number of steps already taken in each env's episode
+        :return: remaining horizon max_horizon - steps_taken, at least 1
+        """
+        horizon = self.max_horizon or 1
+        return th.as_tensor(np.clip(horizon - steps_taken, 1, horizon), dtype=th.float32, device=self.device)
+
+    def to_env_actions(self, actions: np.ndarray) -> np.ndarray:
+        """
+        :param actions: actions in the policy's action space (scaled to [-1, 1] for Box)
+        :return: the same actions in the env's action space
+        """
+        if isinstance(self.action_space, spaces.Box):
+            unscaled = self.unscale_action(actions)
+            return np.clip(unscaled, self.action_space.low, self.action_space.high).astype(self.action_space.dtype)
+        return actions.astype(self.action_space.dtype)
+
+    def predict(  # type: ignore[override]
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: np.ndarray | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """
+        Get the action for an observation dict (a single one or a batch from a VecEnv).
+
+        :param observation: observation dict
+        :param state: steps already taken in each env's episode (horizon-conditioned policies only; else passed through)
+        :param episode_start: marks envs whose episode just started (their step count restarts at 0)
+        :param deterministic: most likely bin instead of a sample from the exploratory policy
+        :return: actions in the env's action space, and the next ``state``
+        """
+        self.set_training_mode(False)
+        obs_tensor, vectorized_env = self.obs_to_tensor(observation)
+        batch_size = next(iter(obs_tensor.values())).shape[0]  # type: ignore[union-attr]
+        next_state = state
+        horizons = None
+        if self.horizon_conditioned:
+            steps_taken = (
+                np.zeros(batch_size, dtype=np.int64) if state is None else np.array(state, dtype=np.int64).reshape(-1)
+            )
+            if episode_start is not None:
+                steps_taken[np.asarray(episode_start, dtype=bool).reshape(-1)] = 0
+            horizons = self.remaining_horizons(steps_taken)
+            next_state = steps_taken + 1
+        with th.no_grad():
+            actions = self.act(obs_tensor, horizons, deterministic).cpu().numpy()
+        actions = self.to_env_actions(actions)
+        if not vectorized_env:
+            actions = actions.squeeze(axis=0)
+        return actions, next_state
+
+
+MultiInputPolicy = GCSLPolicy

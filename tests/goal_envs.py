@@ -1,0 +1,88 @@
+"""Small, fast goal envs for the tests (no physics engine)."""
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+class PointGoalEnv(gym.Env):
+    """
+    A point in [-1, 1]^2 that moves by ``step_size * action`` per step towards a uniformly random goal.
+    Registered below with a TimeLimit of ``HORIZON`` steps.
+
+    :param action_type: "box" (Box(-1, 1, (2,))), "discrete" (Discrete(5): stay or one of 4 directions),
+        or "multidiscrete" (MultiDiscrete([3, 3]): -1 / 0 / +1 per axis)
+    :param step_size: distance moved per unit action
+    :param terminate_on_success: end the episode early when the goal is reached
+    :param image: add an 8x8x1 uint8 image key to the observation
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+    threshold = 0.1
+    _directions = np.array([[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1]], dtype=np.float32)
+
+    def __init__(
+        self,
+        action_type: str = "box",
+        step_size: float = 0.15,
+        terminate_on_success: bool = False,
+        image: bool = False,
+    ):
+        goal_box = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        obs_spaces = {"observation": goal_box, "achieved_goal": goal_box, "desired_goal": goal_box}
+        if image:
+            obs_spaces["image"] = spaces.Box(0, 255, (8, 8, 1), np.uint8)
+        self.observation_space = spaces.Dict(obs_spaces)
+        self.action_space = {
+            "box": spaces.Box(-1.0, 1.0, (2,), np.float32),
+            "discrete": spaces.Discrete(5),
+            "multidiscrete": spaces.MultiDiscrete([3, 3]),
+        }[action_type]
+        self.action_type, self.step_size = action_type, step_size
+        self.terminate_on_success, self.image = terminate_on_success, image
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        obs = {"observation": self.pos.copy(), "achieved_goal": self.pos.copy(), "desired_goal": self.goal.copy()}
+        if self.image:
+            img = np.zeros((8, 8, 1), dtype=np.uint8)
+            i, j = ((self.pos + 1) * 3.99).astype(int)
+            img[i, j] = 255
+            obs["image"] = img
+        return obs
+
+    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any) -> np.ndarray:
+        return -(np.linalg.norm(achieved_goal - desired_goal, axis=-1) >= self.threshold).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.pos = np.zeros(2, dtype=np.float32)
+        self.goal = self.np_random.uniform(-1, 1, 2).astype(np.float32)
+        return self._obs(), {}
+
+    def step(self, action):
+        if self.action_type == "box":
+            move = np.asarray(action, dtype=np.float32)
+        elif self.action_type == "discrete":
+            move = self._directions[int(action)]
+        else:
+            move = np.asarray(action, dtype=np.float32) - 1.0
+        self.pos = np.clip(self.pos + self.step_size * move, -1, 1).astype(np.float32)
+        distance = float(np.linalg.norm(self.pos - self.goal))
+        success = distance < self.threshold
+        info = {"is_success": success, "distance": distance}
+        terminated = bool(self.terminate_on_success and success)
+        return self._obs(), float(self.compute_reward(self.pos, self.goal, info)), terminated, False, info
+
+
+HORIZON = 20
+gym.register("PointGoal-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON)
+gym.register("PointGoalDiscrete-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"action_type": "discrete"})
+gym.register(
+    "PointGoalMultiDiscrete-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"action_type": "multidiscrete"}
+)
+gym.register("PointGoalImage-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"image": True})
+gym.register(
+    "PointGoalTerminating-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"terminate_on_success": True}
+)
