@@ -51,7 +51,8 @@ class ActionDiscretizer:
             sizes, offsets = action_space.nvec.reshape(-1), np.asarray(action_space.start).reshape(-1)
         else:
             raise TypeError(
-                f"GCSL supports Box (finite bounds), Discrete and MultiDiscrete action spaces, got {type(action_space).__name__}. "
+                "GCSL supports Box (finite bounds), Discrete and MultiDiscrete action spaces, "
+                f"got {type(action_space).__name__}. "
                 "Wrap the env to expose one of those (a MultiBinary space is a MultiDiscrete with nvec=2)."
             )
         if not isinstance(max_joint_actions, int) or max_joint_actions < 1:

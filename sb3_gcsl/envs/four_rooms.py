@@ -81,7 +81,7 @@ FOUR_ROOMS_XML = f"""
     <default class="wall"><geom type="box" rgba="0.35 0.35 0.45 1"/></default>
   </default>
   <worldbody>
-    <camera name="top" pos="0 0 1.6"/>
+    <camera name="top" pos="0 0 1" orthographic="true" fovy="1.3"/>
     <geom name="floor" type="plane" pos="0 0 -0.05" size="0.7 0.7 0.01" rgba="0.9 0.9 0.85 1" contype="0" conaffinity="0"/>
 {_wall_geoms()}
     <site name="goal" type="cylinder" pos="0 0 -0.04" size="0.08 0.001" rgba="0.2 0.8 0.2 0.6"/>
@@ -128,7 +128,7 @@ class GoalFourRoomsEnv(MujocoGoalEnv):
     physics and the reasons behind it.
 
     :param distance_threshold: success radius in metres (paper: 0.08)
-    :param render_mode: ``None`` or ``"rgb_array"`` (top-down view)
+    :param render_mode: ``None`` or ``"rgb_array"`` (top-down orthographic view)
     :param width: width in pixels of rendered frames (84 as the paper's image experiments)
     :param height: height in pixels of rendered frames
     """

@@ -11,11 +11,14 @@ Both tasks follow the same goal-env contract (the one SB3's ``HerReplayBuffer`` 
 
 Rendering (``render_mode="rgb_array"``) uses MuJoCo's offscreen renderer, which needs an OpenGL backend.
 On Linux this module defaults ``MUJOCO_GL`` to ``egl`` (headless; Mesa's software rasteriser or a GPU driver)
-unless the user already set it; the variable is read when ``mujoco`` is first imported, so set it yourself
-before importing ``mujoco`` elsewhere if you need another backend (``osmesa``, ``glfw``).
-On Debian/Ubuntu, EGL comes from ``apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri``.
+when the user has not set it, ``mujoco`` is not imported yet and libEGL is installed; mujoco reads the
+variable when it is first imported, so to use another backend (``osmesa``, ``glfw``) set ``MUJOCO_GL``
+before importing this package. On Debian/Ubuntu, EGL with Mesa's software renderer comes from
+``apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri``. Without a working backend everything but
+``render()`` still works. Call ``env.close()`` when done rendering: it frees the GL context.
 """
 
+import ctypes.util
 import os
 import sys
 from typing import Any, ClassVar
@@ -24,9 +27,17 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-if sys.platform.startswith("linux"):
+if (
+    sys.platform.startswith("linux")
+    and "MUJOCO_GL" not in os.environ
+    and "mujoco" not in sys.modules
+    # mujoco's EGL backend requires PYOPENGL_PLATFORM unset or "egl", and libEGL: with either missing,
+    # MUJOCO_GL=egl would make ``import mujoco`` itself fail, so the GLFW default is kept then.
+    and os.environ.get("PYOPENGL_PLATFORM", "egl").lower() == "egl"
+    and ctypes.util.find_library("EGL") is not None
+):
     # Offscreen rendering only: EGL works without a display server (the GLFW default needs one).
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    os.environ["MUJOCO_GL"] = "egl"
 
 import mujoco  # after MUJOCO_GL is set: mujoco reads it at import
 

@@ -78,7 +78,7 @@ PUSHER_XML = f"""
     <position kp="360" kv="12" ctrllimited="true"/>
   </default>
   <worldbody>
-    <camera name="top" pos="0 0.6 0.75"/>
+    <camera name="top" pos="0 0.6 1" orthographic="true" fovy="0.52"/>
     <geom name="table" type="plane" pos="0 0.6 0" size="0.4 0.3 0.01" rgba="0.85 0.8 0.7 1"/>
 {_wall_geoms()}
     <site name="goal" type="cylinder" pos="0 0.6 0.0005" size="0.05 0.0005" rgba="0.2 0.8 0.2 0.6"/>
@@ -109,7 +109,7 @@ class GoalPusherEnv(MujocoGoalEnv):
     for the model and the reasons behind it.
 
     :param distance_threshold: success radius in metres on the puck position (paper: 0.05)
-    :param render_mode: ``None`` or ``"rgb_array"`` (top-down view)
+    :param render_mode: ``None`` or ``"rgb_array"`` (top-down orthographic view)
     :param width: width in pixels of rendered frames (84 as the paper's image experiments)
     :param height: height in pixels of rendered frames
     """
