@@ -1,0 +1,181 @@
+"""Invariants of GCSLReplayBuffer's storage and relabeling."""
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+from scipy import stats
+
+from sb3_gcsl import GCSLReplayBuffer
+
+# Every stored state is labeled (episode id, time step), so a sample tells where its state and its goal came from
+LABEL_BOX = spaces.Box(-1e6, 1e6, (2,), np.float32)
+OBS_SPACE = spaces.Dict({"observation": LABEL_BOX, "achieved_goal": LABEL_BOX, "desired_goal": LABEL_BOX})
+ACTION_SPACE = spaces.Box(-1, 1, (1,), np.float32)
+
+
+def make_buffer(buffer_size: int = 1000, n_envs: int = 1, **kwargs) -> GCSLReplayBuffer:
+    return GCSLReplayBuffer(buffer_size, OBS_SPACE, ACTION_SPACE, device="cpu", n_envs=n_envs, **kwargs)
+
+
+def labeled_obs(episode_ids: np.ndarray, steps: np.ndarray) -> dict[str, np.ndarray]:
+    label = np.stack([episode_ids, steps], axis=1).astype(np.float32)
+    return {"observation": label, "achieved_goal": label, "desired_goal": np.full_like(label, -7.0)}
+
+
+def add_episodes(buffer: GCSLReplayBuffer, lengths: list[list[int]], first_id: int = 0, finish: bool = True) -> int:
+    """
+    Run ``buffer.n_envs`` env streams in lockstep; env i plays episodes of the lengths ``lengths[i]`` in turn,
+    with globally unique ids. Returns the next free id. With ``finish=False`` the last episode of each env stays open.
+    """
+    n_envs = buffer.n_envs
+    queues = [list(env_lengths) for env_lengths in lengths]
+    next_id = first_id
+    ids, steps = np.zeros(n_envs), np.zeros(n_envs)
+    remaining = np.zeros(n_envs, dtype=int)
+    for env_idx in range(n_envs):
+        ids[env_idx], remaining[env_idx] = next_id, queues[env_idx].pop(0)
+        next_id += 1
+    while True:
+        done = remaining == 1
+        # the last step of an open episode is not flagged done
+        if not finish:
+            done &= np.array([len(queue) > 0 for queue in queues])
+        buffer.add(labeled_obs(ids, steps), labeled_obs(ids, steps + 1), np.zeros((n_envs, 1)), np.zeros(n_envs), done, [{}] * n_envs)
+        steps += 1
+        remaining -= 1
+        for env_idx in range(n_envs):
+            if remaining[env_idx] == 0:
+                if not queues[env_idx]:
+                    return next_id
+                ids[env_idx], steps[env_idx], remaining[env_idx] = next_id, 0, queues[env_idx].pop(0)
+                next_id += 1
+
+
+def check_relabeling(samples, lengths_by_id: dict[int, int]) -> None:
+    state = samples.observations["observation"].numpy()
+    goal = samples.observations["desired_goal"].numpy()
+    horizons = samples.horizons.numpy()
+    assert np.all(goal[:, 0] == state[:, 0]), "goal from another episode"
+    assert np.all(horizons >= 1)
+    assert np.all(goal[:, 1] - state[:, 1] == horizons), "horizon differs from the index difference"
+    ends = np.array([lengths_by_id[int(i)] for i in state[:, 0]])
+    assert np.all(goal[:, 1] <= ends), "goal beyond the end of its episode"
+    assert np.all(samples.observations["achieved_goal"].numpy() == state), "achieved_goal is the state's own"
+
+
+def test_goal_is_a_later_state_of_the_same_episode():
+    buffer = make_buffer()
+    lengths = [5, 50, 1, 17, 30]
+    add_episodes(buffer, [lengths])
+    samples = buffer.sample(4096)
+    check_relabeling(samples, dict(enumerate(lengths)))
+    assert samples.weights.shape == (4096,) and th.all(samples.weights == 1)
+    assert samples.actions.shape == (4096, 1)
+    # every episode, including the one-step one, is used
+    assert set(samples.observations["observation"][:, 0].numpy().astype(int)) == set(range(len(lengths)))
+
+
+def test_two_envs_never_mix_streams():
+    buffer = make_buffer(1000, n_envs=2)
+    lengths = [[7, 3, 12, 9], [4, 20, 7]]  # both streams end together
+    add_episodes(buffer, lengths)
+    # ids were handed out in order env0, env1, then as episodes ended
+    samples = buffer.sample(4096)
+    state = samples.observations["observation"].numpy()
+    goal = samples.observations["desired_goal"].numpy()
+    assert np.all(goal[:, 0] == state[:, 0])
+    assert np.all(goal[:, 1] - state[:, 1] == samples.horizons.numpy())
+    assert len(np.unique(state[:, 0])) == 7
+
+
+def test_running_episode_is_not_sampled_until_it_ends():
+    buffer = make_buffer()
+    with pytest.raises(RuntimeError, match="end of the first episode"):
+        buffer.sample(8)
+    add_episodes(buffer, [[10, 25]], finish=False)  # episode 1 (25 steps) still running
+    state_ids = buffer.sample(2048).observations["observation"][:, 0]
+    assert th.all(state_ids == 0)
+    with pytest.warns(UserWarning, match="ended early"):
+        buffer.truncate_last_trajectory()
+    samples = buffer.sample(4096)
+    check_relabeling(samples, {0: 10, 1: 25})
+    assert th.any(samples.observations["observation"][:, 0] == 1)
+
+
+def test_wrap_around_keeps_only_intact_futures():
+    buffer = make_buffer(100)
+    rng = np.random.default_rng(0)
+    lengths = rng.integers(1, 40, size=60).tolist()
+    add_episodes(buffer, [lengths])
+    assert buffer.full
+    samples = buffer.sample(8192)
+    check_relabeling(samples, dict(enumerate(lengths)))
+    # only the newest 100 transitions survive: the oldest sampled state is no older than that
+    ends = np.cumsum(lengths)
+    starts = ends - np.array(lengths)
+    state = samples.observations["observation"].numpy().astype(int)
+    write_index = starts[state[:, 0]] + state[:, 1]
+    assert write_index.min() >= ends[-1] - 100
+
+
+def test_episode_longer_than_buffer_keeps_its_tail():
+    buffer = make_buffer(30)
+    add_episodes(buffer, [[75]])
+    samples = buffer.sample(2048)
+    check_relabeling(samples, {0: 75})
+    assert samples.observations["observation"][:, 1].min() >= 45
+
+
+def test_pairs_are_uniform():
+    length = 10
+    buffer = make_buffer(200)
+    add_episodes(buffer, [[length] * 3])
+    samples = buffer.sample(60_000)
+    t = samples.observations["observation"][:, 1].numpy().astype(int)
+    h = samples.horizons.numpy()
+    pairs = [(i, j) for i in range(length) for j in range(1, length - i + 1)]
+    index = {pair: k for k, pair in enumerate(pairs)}
+    counts = np.bincount([index[(a, b)] for a, b in zip(t, h, strict=True)], minlength=len(pairs))
+    assert len(pairs) == length * (length + 1) // 2
+    assert stats.chisquare(counts).pvalue > 1e-3
+
+
+def test_pairs_are_uniform_across_episode_lengths():
+    # a 2-step episode has 3 pairs and a 5-step one 15: the longer one must be drawn 5x as often
+    buffer = make_buffer(200)
+    add_episodes(buffer, [[2, 5]])
+    ids = buffer.sample(40_000).observations["observation"][:, 0].numpy()
+    counts = np.bincount(ids.astype(int), minlength=2)
+    assert stats.chisquare(counts, f_exp=np.array([3, 15]) / 18 * len(ids)).pvalue > 1e-3
+
+
+def test_max_relabel_horizon():
+    buffer = make_buffer(max_relabel_horizon=1)
+    add_episodes(buffer, [[20, 5]])
+    assert th.all(buffer.sample(1024).horizons == 1)
+    buffer = make_buffer(max_relabel_horizon=3)
+    add_episodes(buffer, [[20, 5]])
+    samples = buffer.sample(4096)
+    check_relabeling(samples, {0: 20, 1: 5})
+    assert set(samples.horizons.tolist()) == {1, 2, 3}
+
+
+@pytest.mark.parametrize("bad", [0, -2, 1.5, True])
+def test_bad_max_relabel_horizon(bad):
+    with pytest.raises(ValueError, match="max_relabel_horizon"):
+        make_buffer(max_relabel_horizon=bad)
+
+
+def test_memory_per_transition_vs_raw():
+    # FetchPush-v4 spaces: observation 25, goals 3, action 4 (float32)
+    goal = spaces.Box(-np.inf, np.inf, (3,), np.float32)
+    obs_space = spaces.Dict({"observation": spaces.Box(-np.inf, np.inf, (25,), np.float32), "achieved_goal": goal, "desired_goal": goal})
+    action_space = spaces.Box(-1, 1, (4,), np.float32)
+    n = 10_000
+    buffer = GCSLReplayBuffer(n, obs_space, action_space, device="cpu")
+    stored = sum(v.nbytes for v in vars(buffer).values() if isinstance(v, np.ndarray)) + sum(
+        v.nbytes for v in buffer.observations.values()
+    )
+    raw = (25 + 3 + 3 + 4) * 4 * n
+    assert stored / raw <= 1.25
