@@ -12,7 +12,7 @@ def _offscreen_rendering_failure() -> str | None:
     except Exception as error:  # any backend failure (missing library, no display, no device) means no rendering
         return (
             f"MuJoCo offscreen rendering unavailable with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} ({error!r}); "
-            "on Debian/Ubuntu: apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri"
+            "on Debian/Ubuntu: apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0"
         )
     renderer.close()
     return None

@@ -14,7 +14,7 @@ On Linux this module defaults ``MUJOCO_GL`` to ``egl`` (headless; Mesa's softwar
 when the user has not set it, ``mujoco`` is not imported yet and libEGL is installed; mujoco reads the
 variable when it is first imported, so to use another backend (``osmesa``, ``glfw``) set ``MUJOCO_GL``
 before importing this package. On Debian/Ubuntu, EGL with Mesa's software renderer comes from
-``apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri``. Without a working backend everything but
+``apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0``. Without a working backend everything but
 ``render()`` still works. Call ``env.close()`` when done rendering: it frees the GL context.
 """
 
@@ -124,10 +124,6 @@ class MujocoGoalEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         """Current state (= achieved goal) as a new float32 array."""
         raise NotImplementedError
 
-    def _goal_site_position(self) -> np.ndarray:
-        """Where to draw the goal marker, (x, y)."""
-        return self.goal[self.goal_dims]
-
     def compute_distance(self, achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
         """
         Euclidean distance on the goal coordinates ``goal_dims``; vectorised over leading dimensions.
@@ -169,7 +165,8 @@ class MujocoGoalEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         mujoco.mj_resetData(self.model, self.data)
         self._reset_state()
         self.goal = self._sample_goal()
-        self.model.site_pos[self._goal_site_id, :2] = self._goal_site_position()
+        # The goal coordinates are (x, y) positions in both tasks: draw the marker there.
+        self.model.site_pos[self._goal_site_id, :2] = self.goal[self.goal_dims]
         mujoco.mj_forward(self.model, self.data)
         return self._get_obs_and_info()
 

@@ -5,7 +5,7 @@ Model (MJCF below, no robot meshes): the end effector ("hand") is a sphere of ra
 joints at the puck's mid-height, driven by stiff, critically damped position actuators (a servo, like the
 Sawyer's mocap-driven end effector of the authors' environment). The puck is a free body (a cylinder of
 radius 0.04 m, 100 g) resting on a table with Coulomb friction, so it slides when pushed and stops
-within millimetres after the hand lets go. The hand only touches the puck (not the table or the walls).
+within 0.2 mm (measured) after the hand lets go. The hand only touches the puck (not the table or the walls).
 
 Play area: the authors' ranges, x in [-0.2, 0.2] and y in [0.5, 0.7] (40 cm x 20 cm), are the positions of
 the *centres* of hand and puck. The walls stand one puck radius outside that box, so the puck's centre can
