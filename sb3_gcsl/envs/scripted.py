@@ -100,7 +100,7 @@ class FourRoomsScriptedPolicy(ScriptedGoalPolicy):
         direction[axis] = 1.0 if goal_room[axis] else -1.0
         lined_up = (
             abs(position[1 - axis] - door[1 - axis]) <= self.lined_up_tolerance
-            and abs(position[axis]) <= self.approach_distance + 0.02
+            and abs(position[axis]) <= self.approach_distance + 0.02  # slack: it stops short of the point
         )
         if lined_up:
             return door + self.exit_distance * direction
@@ -122,7 +122,8 @@ class PusherScriptedPolicy(ScriptedGoalPolicy):
     """
 
     # Clearance between hand and puck when repositioning, how far off the pushing line the hand may be
-    # while pushing, and the puck-goal distance at which pushing stops (success radius: 0.05 m).
+    # while pushing, the puck-goal distance at which pushing stops (success radius: 0.05 m; the puck
+    # runs on a little after a push), and the largest angle walked around the puck per waypoint.
     margin = 0.01
     lined_up_tolerance = 0.015
     stop_distance = 0.02
