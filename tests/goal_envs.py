@@ -16,7 +16,7 @@ class PointGoalEnv(gym.Env):
         or "multidiscrete" (MultiDiscrete([3, 3]): -1 / 0 / +1 per axis)
     :param step_size: distance moved per unit action
     :param terminate_on_success: end the episode early when the goal is reached
-    :param image: add an 8x8x1 uint8 image key to the observation
+    :param image: add a 36x36x1 uint8 image key to the observation
     """
 
     metadata: dict[str, Any] = {"render_modes": []}
@@ -33,7 +33,7 @@ class PointGoalEnv(gym.Env):
         goal_box = spaces.Box(-1.0, 1.0, (2,), np.float32)
         obs_spaces = {"observation": goal_box, "achieved_goal": goal_box, "desired_goal": goal_box}
         if image:
-            obs_spaces["image"] = spaces.Box(0, 255, (8, 8, 1), np.uint8)
+            obs_spaces["image"] = spaces.Box(0, 255, (36, 36, 1), np.uint8)
         self.observation_space = spaces.Dict(obs_spaces)
         self.action_space = {
             "box": spaces.Box(-1.0, 1.0, (2,), np.float32),
@@ -46,8 +46,8 @@ class PointGoalEnv(gym.Env):
     def _obs(self) -> dict[str, np.ndarray]:
         obs = {"observation": self.pos.copy(), "achieved_goal": self.pos.copy(), "desired_goal": self.goal.copy()}
         if self.image:
-            img = np.zeros((8, 8, 1), dtype=np.uint8)
-            i, j = ((self.pos + 1) * 3.99).astype(int)
+            img = np.zeros((36, 36, 1), dtype=np.uint8)
+            i, j = ((self.pos + 1) * 17.99).astype(int)
             img[i, j] = 255
             obs["image"] = img
         return obs

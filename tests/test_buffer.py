@@ -41,7 +41,9 @@ def add_episodes(buffer: GCSLReplayBuffer, lengths: list[list[int]], first_id: i
         # the last step of an open episode is not flagged done
         if not finish:
             done &= np.array([len(queue) > 0 for queue in queues])
-        buffer.add(labeled_obs(ids, steps), labeled_obs(ids, steps + 1), np.zeros((n_envs, 1)), np.zeros(n_envs), done, [{}] * n_envs)
+        buffer.add(
+            labeled_obs(ids, steps), labeled_obs(ids, steps + 1), np.zeros((n_envs, 1)), np.zeros(n_envs), done, [{}] * n_envs
+        )
         steps += 1
         remaining -= 1
         for env_idx in range(n_envs):
@@ -170,7 +172,9 @@ def test_bad_max_relabel_horizon(bad):
 def test_memory_per_transition_vs_raw():
     # FetchPush-v4 spaces: observation 25, goals 3, action 4 (float32)
     goal = spaces.Box(-np.inf, np.inf, (3,), np.float32)
-    obs_space = spaces.Dict({"observation": spaces.Box(-np.inf, np.inf, (25,), np.float32), "achieved_goal": goal, "desired_goal": goal})
+    obs_space = spaces.Dict(
+        {"observation": spaces.Box(-np.inf, np.inf, (25,), np.float32), "achieved_goal": goal, "desired_goal": goal}
+    )
     action_space = spaces.Box(-1, 1, (4,), np.float32)
     n = 10_000
     buffer = GCSLReplayBuffer(n, obs_space, action_space, device="cpu")

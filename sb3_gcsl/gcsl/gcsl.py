@@ -102,8 +102,9 @@ class GCSL(OffPolicyAlgorithm):
             train_freq=train_freq or (1, "episode"),
             gradient_steps=gradient_steps,
             replay_buffer_class=replay_buffer_class or GCSLReplayBuffer,
-            replay_buffer_kwargs=replay_buffer_kwargs,
-            policy_kwargs=policy_kwargs,
+            # Copies: SB3 writes into these dicts, and a caller may reuse them for another model
+            replay_buffer_kwargs=dict(replay_buffer_kwargs or {}),
+            policy_kwargs=dict(policy_kwargs or {}),
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             verbose=verbose,

@@ -1,0 +1,79 @@
+"""Time-varying (horizon-conditioned) policies: the remaining horizon in training and acting."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from goal_envs import PointGoalEnv
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+
+from sb3_gcsl import GCSL
+
+HORIZON_KWARGS = dict(
+    learning_starts=40, random_exploration_steps=40, batch_size=32, policy_kwargs=dict(horizon_conditioned=True, net_arch=[32])
+)
+
+
+def test_max_horizon_from_time_limit():
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", **HORIZON_KWARGS)
+    assert model.policy.max_horizon == 20
+    # the horizon is an input: the same observation with other horizons gives other logits
+    obs, _ = model.policy.obs_to_tensor(gym.make("PointGoal-v0").reset(seed=0)[0])
+    logits = [model.policy(obs, th.tensor([h])) for h in (1, 20)]
+    assert not th.allclose(*logits)
+
+
+def test_no_time_limit_needs_max_horizon():
+    with pytest.raises(ValueError, match="max_horizon"):
+        GCSL("MultiInputPolicy", PointGoalEnv(), **HORIZON_KWARGS)
+    model = GCSL(
+        "MultiInputPolicy",
+        PointGoalEnv(),
+        **{**HORIZON_KWARGS, "policy_kwargs": dict(horizon_conditioned=True, max_horizon=9)},
+    )
+    assert model.policy.max_horizon == 9
+
+
+def test_predict_counts_steps_in_state(monkeypatch):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", **HORIZON_KWARGS)
+    seen = []
+    act = model.policy.act
+    monkeypatch.setattr(
+        model.policy,
+        "act",
+        lambda obs, horizons, deterministic: seen.append(horizons.tolist()) or act(obs, horizons, deterministic),
+    )
+    vec_env = make_vec_env("PointGoal-v0", n_envs=2)
+    obs = vec_env.reset()
+    _, state = model.predict(obs)
+    assert state.tolist() == [1, 1]
+    _, state = model.predict(obs, state=np.array([5, 19]))
+    _, state = model.predict(obs, state=state, episode_start=np.array([True, False]))
+    assert state.tolist() == [1, 21]
+    assert seen == [[20, 20], [15, 1], [20, 1]]
+
+
+def test_training_uses_relabeled_horizons_and_rollouts_remaining_steps(monkeypatch):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", **HORIZON_KWARGS)
+    rollout_horizons, train_horizons = [], []
+    act, forward = model.policy.act, model.policy.forward
+    monkeypatch.setattr(
+        model.policy, "act", lambda obs, h, deterministic: rollout_horizons.append(int(h[0])) or act(obs, h, deterministic)
+    )
+    monkeypatch.setattr(model.policy, "forward", lambda obs, h=None: train_horizons.append(h) or forward(obs, h))
+    model.learn(100)
+    # after the 40 random steps the rollouts command 20, 19, ..., 1 steps left in each episode
+    assert rollout_horizons == list(range(20, 0, -1)) * 3
+    horizons = th.cat([h for h in train_horizons if h is not None and len(h) == 32])
+    assert horizons.min() >= 1 and horizons.max() <= 20 and len(horizons.unique()) > 5
+
+
+def test_evaluate_after_load(tmp_path):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **HORIZON_KWARGS).learn(100)
+    model.save(tmp_path / "model")
+    loaded = GCSL.load(tmp_path / "model")
+    env = make_vec_env("PointGoal-v0", n_envs=2, seed=1)
+    assert evaluate_policy(loaded, env, n_eval_episodes=4) == evaluate_policy(
+        model, make_vec_env("PointGoal-v0", n_envs=2, seed=1), n_eval_episodes=4
+    )

@@ -1,0 +1,43 @@
+"""GCSL learns to reach goals: a seeded, bounded run far above a random policy.
+
+Measured on PointGoal-v0 (tests/goal_envs.py; 20-step episodes, success within 0.1, 100 greedy episodes) with
+``python /tmp/learn2.py``-style runs of these settings at 4,000 steps: seeds 0-3 reached 0.58, 0.54, 0.39, 0.49;
+uniformly random actions reach 0.012 (500 episodes). The threshold 0.3 keeps a margin under the worst seed.
+"""
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_gcsl import GCSL
+from sb3_gcsl.common.evaluation import evaluate_goal_policy
+
+RANDOM_POLICY_SUCCESS = 0.012
+
+
+class RandomPolicy:
+    def __init__(self, action_space: gym.Space):
+        self.action_space = action_space
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=False):
+        return np.array([self.action_space.sample() for _ in range(len(obs["observation"]))]), state
+
+
+def test_gcsl_reaches_goals():
+    model = GCSL(
+        "MultiInputPolicy",
+        "PointGoal-v0",
+        seed=0,
+        learning_starts=200,
+        random_exploration_steps=1000,
+        batch_size=128,
+        policy_kwargs=dict(net_arch=[64, 64]),
+    )
+    model.learn(4000)
+    result = evaluate_goal_policy(model, make_vec_env("PointGoal-v0", n_envs=4, seed=10_000), n_eval_episodes=100)
+    assert result["success_rate"] >= 0.3
+
+    env = make_vec_env("PointGoal-v0", n_envs=4, seed=10_000)
+    env.action_space.seed(0)
+    random_result = evaluate_goal_policy(RandomPolicy(env.action_space), env, n_eval_episodes=400)
+    assert random_result["success_rate"] < 0.05 < result["success_rate"] / 6

@@ -1,0 +1,98 @@
+"""GCSL runs end to end: action spaces, image observations, several envs, early termination, logging."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import configure
+
+from sb3_gcsl import GCSL
+
+SMALL = dict(learning_starts=40, random_exploration_steps=40, batch_size=32, policy_kwargs=dict(net_arch=[32, 32]))
+
+
+@pytest.mark.parametrize("env_id", ["PointGoal-v0", "PointGoalDiscrete-v0", "PointGoalMultiDiscrete-v0", "PointGoalImage-v0"])
+def test_learn_and_predict_in_action_space(env_id):
+    env = gym.make(env_id)
+    model = GCSL("MultiInputPolicy", env, seed=0, **SMALL).learn(200)
+    assert model.num_timesteps == 200 and model._n_updates > 0
+    obs, _ = env.reset(seed=0)
+    for deterministic in (True, False):
+        action, _ = model.predict(obs, deterministic=deterministic)
+        assert env.action_space.contains(action)
+
+
+def test_asymmetric_box_bounds():
+    env = gym.wrappers.RescaleAction(gym.make("PointGoal-v0"), np.float32(0.0), np.float32(2.0))
+    model = GCSL("MultiInputPolicy", env, seed=0, **SMALL).learn(100)
+    actions = np.array([model.predict(env.reset(seed=i)[0], deterministic=False)[0] for i in range(50)])
+    assert set(np.unique(actions)) <= {0.0, 1.0, 2.0}
+    # stored actions are the executed bins, scaled to [-1, 1]
+    stored = model.replay_buffer.actions[: model.replay_buffer.pos]
+    assert set(np.unique(stored)) <= {-1.0, 0.0, 1.0}
+
+
+def test_two_envs_default_train_freq():
+    vec_env = make_vec_env("PointGoal-v0", n_envs=2, seed=0)
+    model = GCSL("MultiInputPolicy", vec_env, seed=0, **SMALL)
+    assert model.train_freq.frequency == 20 and model.train_freq.unit.value == "step"  # one episode per env
+    model.learn(400)
+    assert model.num_timesteps == 400
+    # one gradient step per env step after learning_starts
+    assert model._n_updates == 400 - 40
+    actions, _ = model.predict(vec_env.reset(), deterministic=True)
+    assert actions.shape == (2, 2)
+
+
+def test_episodic_train_freq_with_two_envs_is_refused():
+    with pytest.raises(ValueError, match="one env only"):
+        GCSL("MultiInputPolicy", make_vec_env("PointGoal-v0", n_envs=2), train_freq=(1, "episode"))
+
+
+def test_early_termination():
+    model = GCSL("MultiInputPolicy", "PointGoalTerminating-v0", seed=0, **SMALL).learn(300)
+    buffer = model.replay_buffer
+    # no sampled goal lies beyond its episode's end: every stored transition's future fits in it
+    assert buffer.steps_to_end[: buffer.pos].max() <= 20
+    assert model._episode_num >= 15
+
+
+def test_one_gradient_step_per_env_step_after_each_episode():
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **SMALL).learn(200)
+    # episodes of 20 steps; training blocks start once more than 40 steps were collected
+    assert model.train_freq.unit.value == "episode"
+    assert model._n_updates == 200 - 40
+
+
+def test_logged_keys():
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **SMALL)
+    model.set_logger(configure(None, []))
+    model.learn(100, log_interval=1)
+    model.train(gradient_steps=3, batch_size=16)
+    logged = model.logger.name_to_value
+    for key in ("train/loss", "train/accuracy", "train/entropy", "train/n_updates"):
+        assert key in logged
+    assert 0.0 <= logged["train/accuracy"] <= 1.0
+    assert logged["train/entropy"] <= np.log(9) + 1e-5
+    # is_success of finished episodes feeds rollout/success_rate
+    assert len(model.ep_success_buffer) == 5
+
+
+def test_fetch_reach_with_defaults():
+    gymnasium_robotics = pytest.importorskip("gymnasium_robotics")
+    gym.register_envs(gymnasium_robotics)
+    env = gym.make("FetchReach-v4")
+    model = GCSL("MultiInputPolicy", env, seed=0)
+    assert model.policy.net_arch == [400, 300] and model.policy.discretizer.n_logits == 81
+    model.learn(1050)  # learning starts after 1000 steps
+    assert model._n_updates == 50
+    action, _ = model.predict(env.reset(seed=0)[0], deterministic=True)
+    assert env.action_space.contains(action)
+
+
+def test_point_maze_with_defaults():
+    gymnasium_robotics = pytest.importorskip("gymnasium_robotics")
+    gym.register_envs(gymnasium_robotics)
+    env = gym.make("PointMaze_UMaze-v3")
+    model = GCSL("MultiInputPolicy", env, seed=0, learning_starts=300, batch_size=64).learn(600)
+    assert model._n_updates == 300
