@@ -1,0 +1,34 @@
+# TRPO (sb3-contrib), the paper's on-policy baseline (Appendix A.2): python -m rl_zoo3.train --algo trpo --env ENV_ID -conf zoo_hyperparams/trpo.yml
+# No relabeling: TRPO learns from the env's own sparse epsilon-ball reward (0 within the success radius, -1
+# elsewhere; an affine shift of the paper's indicator reward, which leaves TRPO's policy ordering unchanged).
+# Policy and value function use GCSL's [400, 300] MLP; same budgets as gcsl.yml. The batch size n_steps = 4096
+# had the lowest final distance in a small sweep over {1024, 2048, 4096} on GoalFourRooms-v0 (one seed, 36,864
+# steps, no success for any: docs/zoo.md, benchmarks/results/trpo_batch_sweep.csv).
+
+GoalFourRooms-v0: &trpo-eps-ball
+  n_timesteps: !!float 2e5
+  policy: MultiInputPolicy
+  n_steps: 4096
+  policy_kwargs: "dict(net_arch=dict(pi=[400, 300], vf=[400, 300]))"
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+GoalPusher-v0:
+  <<: *trpo-eps-ball
+  n_timesteps: !!float 1e6
+
+GoalLunarLanderContinuous-v0:
+  <<: *trpo-eps-ball
+
+FetchReach-v4:
+  <<: *trpo-eps-ball
+  n_timesteps: !!float 5e4
+
+FetchPush-v4:
+  <<: *trpo-eps-ball
+  n_timesteps: !!float 1e6
+
+PointMaze_UMaze-v3:
+  <<: *trpo-eps-ball
+  n_timesteps: !!float 3e5
+  env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
+  monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
