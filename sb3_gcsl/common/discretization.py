@@ -7,6 +7,8 @@ import torch as th
 from gymnasium import spaces
 from torch.nn import functional as F
 
+from sb3_gcsl.common.spaces import check_action_space
+
 DISCRETIZATION_MODES = ("auto", "joint", "factorized")
 
 
@@ -35,26 +37,14 @@ class ActionDiscretizer:
     ):
         if discretization not in DISCRETIZATION_MODES:
             raise ValueError(f"discretization must be one of {DISCRETIZATION_MODES}, got {discretization!r}.")
+        check_action_space(action_space)
         if isinstance(action_space, spaces.Box):
-            if not np.issubdtype(action_space.dtype, np.floating):
-                raise TypeError(f"GCSL supports floating-point Box actions, got dtype {action_space.dtype}.")
-            if not (np.all(np.isfinite(action_space.low)) and np.all(np.isfinite(action_space.high))):
-                raise ValueError(
-                    f"GCSL discretizes Box actions into bins between their bounds, but {action_space} has infinite bounds. "
-                    "Give the action space finite low/high (e.g. with gymnasium.wrappers.ClipAction on a bounded Box)."
-                )
             sizes = _bins_per_dimension(n_bins, int(np.prod(action_space.shape)))
             offsets = np.zeros(len(sizes), dtype=np.int64)
         elif isinstance(action_space, spaces.Discrete):
             sizes, offsets = np.array([action_space.n]), np.array([action_space.start])
-        elif isinstance(action_space, spaces.MultiDiscrete):
-            sizes, offsets = action_space.nvec.reshape(-1), np.asarray(action_space.start).reshape(-1)
         else:
-            raise TypeError(
-                "GCSL supports Box (finite bounds), Discrete and MultiDiscrete action spaces, "
-                f"got {type(action_space).__name__}. "
-                "Wrap the env to expose one of those (a MultiBinary space is a MultiDiscrete with nvec=2)."
-            )
+            sizes, offsets = action_space.nvec.reshape(-1), np.asarray(action_space.start).reshape(-1)
         if not isinstance(max_joint_actions, int) or max_joint_actions < 1:
             raise ValueError(f"max_joint_actions must be a positive int, got {max_joint_actions!r}.")
 
@@ -67,7 +57,8 @@ class ActionDiscretizer:
         self.joint = discretization == "joint" or len(self.sizes) == 1
         self.n_logits = self.n_combinations if self.joint else sum(self.sizes)
         self._offsets = th.as_tensor(offsets, dtype=th.long)
-        self._max_label = th.as_tensor(self.sizes, dtype=th.long) - 1
+        self._sizes = th.as_tensor(self.sizes, dtype=th.long)
+        self._max_label = self._sizes - 1
         # Row-major strides: label vector <-> index of the joint categorical
         self._strides = th.as_tensor(np.cumprod([1, *self.sizes[:0:-1]])[::-1].copy(), dtype=th.long)
 
@@ -127,7 +118,9 @@ class ActionDiscretizer:
         :return: entropy of each sample's action distribution, shape (batch,)
         """
         chunks = (logits,) if self.joint else self._split(logits)
-        return sum(th.distributions.Categorical(logits=chunk).entropy() for chunk in chunks)
+        # Directly rather than through th.distributions.Categorical, whose construction costs more than the formula
+        log_probs = [F.log_softmax(chunk, dim=1) for chunk in chunks]
+        return -sum((chunk_log_probs.exp() * chunk_log_probs).sum(dim=1) for chunk_log_probs in log_probs)
 
     def mode(self, logits: th.Tensor) -> th.Tensor:
         """
@@ -150,9 +143,9 @@ class ActionDiscretizer:
         """
         logits = logits * alpha
         if self.joint:
-            labels = self._from_joint(th.distributions.Categorical(logits=logits).sample())
+            labels = self._from_joint(_sample_categorical(logits))
         else:
-            labels = th.stack([th.distributions.Categorical(logits=chunk).sample() for chunk in self._split(logits)], dim=1)
+            labels = th.stack([_sample_categorical(chunk) for chunk in self._split(logits)], dim=1)
         if epsilon > 0.0:
             uniform = th.rand(labels.shape[0], device=labels.device) < epsilon
             labels = th.where(uniform.unsqueeze(1), self.sample_uniform(labels.shape[0], labels.device), labels)
@@ -170,8 +163,12 @@ class ActionDiscretizer:
         return (labels * self._strides.to(labels.device)).sum(dim=1)
 
     def _from_joint(self, index: th.Tensor) -> th.Tensor:
-        sizes = th.as_tensor(self.sizes, device=index.device)
-        return (index.unsqueeze(1) // self._strides.to(index.device)) % sizes
+        return (index.unsqueeze(1) // self._strides.to(index.device)) % self._sizes.to(index.device)
+
+
+def _sample_categorical(logits: th.Tensor) -> th.Tensor:
+    """One sample per row of ``logits``; ``Categorical(logits=logits).sample()`` without its argument validation."""
+    return th.distributions.Categorical(logits=logits, validate_args=False).sample()
 
 
 def _bins_per_dimension(n_bins: int | Sequence[int], n_dims: int) -> np.ndarray:

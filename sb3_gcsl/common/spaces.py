@@ -1,4 +1,4 @@
-"""Checks of the goal-conditioned observation space shared by the buffer and the algorithm."""
+"""Checks of the spaces and observations GCSL supports, shared by the buffer, the policy and the algorithm."""
 
 import numpy as np
 from gymnasium import spaces
@@ -37,6 +37,29 @@ def check_goal_observation_space(observation_space: spaces.Space) -> None:
     if achieved.dtype != desired.dtype:
         raise ValueError(
             f"achieved_goal has dtype {achieved.dtype} but desired_goal has dtype {desired.dtype}; they must match."
+        )
+
+
+def check_action_space(action_space: spaces.Space) -> None:
+    """
+    Raise a clear error unless GCSL can discretize ``action_space``: a floating-point ``Box`` with finite bounds,
+    a ``Discrete`` or a ``MultiDiscrete`` space.
+
+    :param action_space: the environment's action space
+    """
+    if isinstance(action_space, spaces.Box):
+        if not np.issubdtype(action_space.dtype, np.floating):
+            raise TypeError(f"GCSL supports floating-point Box actions, got dtype {action_space.dtype}.")
+        if not (np.all(np.isfinite(action_space.low)) and np.all(np.isfinite(action_space.high))):
+            raise ValueError(
+                f"GCSL discretizes Box actions into bins between their bounds, but {action_space} has infinite bounds. "
+                "Give the action space finite low/high (e.g. with gymnasium.wrappers.ClipAction on a bounded Box)."
+            )
+    elif not isinstance(action_space, (spaces.Discrete, spaces.MultiDiscrete)):
+        raise TypeError(
+            "GCSL supports Box (finite bounds), Discrete and MultiDiscrete action spaces, "
+            f"got {type(action_space).__name__}. "
+            "Wrap the env to expose one of those (a MultiBinary space is a MultiDiscrete with nvec=2)."
         )
 
 

@@ -1,3 +1,8 @@
+import io
+import json
+import pathlib
+import pickle
+import zipfile
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -7,10 +12,11 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFrequencyUnit
 
 from sb3_gcsl.buffers import GCSLReplayBuffer
-from sb3_gcsl.common.spaces import check_finite_observation, check_goal_observation_space
+from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
 from sb3_gcsl.policies import GCSLPolicy, MultiInputPolicy
 
 SelfGCSL = TypeVar("SelfGCSL", bound="GCSL")
@@ -90,6 +96,7 @@ class GCSL(OffPolicyAlgorithm):
         if env is not None:
             env = maybe_make_env(env, verbose)
             check_goal_observation_space(env.observation_space)
+            check_action_space(env.action_space)
         super().__init__(
             policy,
             env,
@@ -99,7 +106,7 @@ class GCSL(OffPolicyAlgorithm):
             batch_size,
             tau=1.0,  # no target network
             gamma=1.0,  # no bootstrapping
-            train_freq=train_freq or (1, "episode"),
+            train_freq=(1, "episode") if train_freq is None else train_freq,
             gradient_steps=gradient_steps,
             replay_buffer_class=replay_buffer_class or GCSLReplayBuffer,
             # Copies: SB3 writes into these dicts, and a caller may reuse them for another model
@@ -135,6 +142,11 @@ class GCSL(OffPolicyAlgorithm):
 
     def _check_train_freq(self) -> None:
         freq = self.train_freq if isinstance(self.train_freq, tuple) else (self.train_freq, "step")
+        if not isinstance(freq[0], (int, np.integer)) or isinstance(freq[0], bool) or freq[0] < 1:
+            raise ValueError(
+                f"train_freq={self.train_freq!r} must collect at least one step or episode between training blocks: "
+                "use None, an int n >= 1 (steps) or a tuple (n, 'step' | 'episode')."
+            )
         if self.n_envs > 1 and str(getattr(freq[1], "value", freq[1])) == TrainFrequencyUnit.EPISODE.value:
             raise ValueError(
                 f"train_freq={self.train_freq!r} counts episodes, which SB3 supports with one env only, but the env has "
@@ -171,7 +183,12 @@ class GCSL(OffPolicyAlgorithm):
             # The env restarts its episodes: close the stored running ones so they are not glued to new ones
             self.replay_buffer.truncate_last_trajectory()
             self._episode_steps = np.zeros(self.n_envs if self.env is None else self.env.num_envs, dtype=np.int64)
-        return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        total_timesteps, callback = super()._setup_learn(
+            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
+        )
+        if resets_env:
+            check_finite_observation(self._last_obs, self.num_timesteps)  # type: ignore[arg-type]
+        return total_timesteps, callback
 
     def _sample_action(
         self,
@@ -192,9 +209,11 @@ class GCSL(OffPolicyAlgorithm):
         if self.num_timesteps < max(learning_starts, self.random_exploration_steps):
             buffer_actions = discretizer.labels_to_actions(discretizer.sample_uniform(n_envs)).numpy()
         else:
-            obs_tensor, _ = self.policy.obs_to_tensor(self._last_obs)
+            # The VecEnv's batched observations already have the policy's shapes (SB3 transposes images in the env
+            # wrapper), so obs_to_tensor's deep copy and checks are not needed; the policy only reads them
+            obs_tensor = {key: th.as_tensor(value, device=self.device) for key, value in self._last_obs.items()}
+            horizons = self.policy.remaining_horizons(self._episode_steps) if self.policy.horizon_conditioned else None
             with th.no_grad():
-                horizons = self.policy.remaining_horizons(self._episode_steps)
                 buffer_actions = self.policy.act(obs_tensor, horizons, deterministic=False).cpu().numpy()
         return self.policy.to_env_actions(buffer_actions), buffer_actions
 
@@ -207,7 +226,11 @@ class GCSL(OffPolicyAlgorithm):
         dones: np.ndarray,
         infos: list[dict[str, Any]],
     ) -> None:
+        # new_obs holds the first observation of the next episode where one ended, its last one is in the infos
         check_finite_observation(new_obs, self.num_timesteps)  # type: ignore[arg-type]
+        for info in infos:
+            if "terminal_observation" in info:
+                check_finite_observation(info["terminal_observation"], self.num_timesteps)
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
         self._episode_steps += 1
         self._episode_steps[dones] = 0
@@ -264,6 +287,66 @@ class GCSL(OffPolicyAlgorithm):
             progress_bar=progress_bar,
         )
 
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfGCSL],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs,
+    ) -> SelfGCSL:
+        """
+        Load a model saved by ``save``, as SB3's ``load`` does, after checking that the file is an intact GCSL
+        archive, so that a missing, truncated or foreign file gets a clear ``FileNotFoundError`` / ``ValueError``.
+        Loading unpickles objects (spaces, schedules, classes), which can run code: only load trusted files.
+
+        :param path: path (``.zip`` may be left out) or file-like object to load from
+        :param env: the env to run the loaded model on; its spaces must equal the model's (None: predict only)
+        :param device: device of the policy
+        :param custom_objects: objects to use instead of the saved ones of the same name
+        :param print_system_info: print the saved and the current system info
+        :param force_reset: reset the env before training
+        :param kwargs: attributes to change on the loaded model
+        :return: the loaded model
+        """
+        _check_model_file(path)
+        return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+
+    def load_replay_buffer(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        truncate_last_traj: bool = True,
+    ) -> None:
+        """
+        Load a replay buffer saved by ``save_replay_buffer``. Unlike SB3's ``HerReplayBuffer``, it needs no env.
+
+        :param path: path (``.pkl`` may be left out) or file-like object to load from
+        :param truncate_last_traj: end the episodes that were running when the buffer was saved, so that they become
+            shorter trajectories; ``False`` continues them, which is right only if the env continues them too
+        """
+        try:
+            replay_buffer = load_from_pkl(path, self.verbose)
+        except (pickle.UnpicklingError, EOFError) as error:
+            raise ValueError(
+                f"{path} is not a replay buffer saved by save_replay_buffer (it may be truncated): {error}"
+            ) from error
+        if not isinstance(replay_buffer, GCSLReplayBuffer):
+            raise TypeError(f"{path} holds a {type(replay_buffer).__name__}, not a GCSLReplayBuffer saved by GCSL.")
+        if (replay_buffer.observation_space, replay_buffer.action_space) != (self.observation_space, self.action_space):
+            raise ValueError(
+                f"The replay buffer in {path} was saved with observation space {replay_buffer.observation_space} and "
+                f"action space {replay_buffer.action_space}, but the model has {self.observation_space} and "
+                f"{self.action_space}."
+            )
+        replay_buffer.env = self.env
+        replay_buffer.device = self.device
+        if truncate_last_traj:
+            replay_buffer.truncate_last_trajectory()
+        self.replay_buffer = replay_buffer
+
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_episode_steps"]
 
@@ -275,6 +358,45 @@ def _time_limit(env) -> int | None:
     """The episode length of the first env's ``TimeLimit`` (``spec.max_episode_steps``), if it has one."""
     spec = env.get_attr("spec", indices=[0])[0]
     return None if spec is None else spec.max_episode_steps
+
+
+def _check_model_file(path: str | pathlib.Path | io.BufferedIOBase) -> None:
+    """
+    Raise a ``FileNotFoundError`` / ``ValueError`` unless ``path`` (or ``path`` + ".zip", as SB3 tries) is an intact
+    zip archive written by ``GCSL.save``. Only the JSON of the ``data`` entry is parsed: nothing is unpickled.
+
+    :param path: path or file-like object given to ``GCSL.load`` (a file-like object is read, then rewound)
+    """
+    source: pathlib.Path | io.BufferedIOBase = path if isinstance(path, io.BufferedIOBase) else pathlib.Path(path)
+    if isinstance(source, pathlib.Path) and not source.exists():
+        source = pathlib.Path(f"{path}.zip")
+        if not source.is_file():
+            raise FileNotFoundError(f"No GCSL model file at {path} (nor at {source}).")
+    start = source.tell() if isinstance(source, io.BufferedIOBase) else 0
+    try:
+        with zipfile.ZipFile(source) as archive:
+            damaged = archive.testzip()
+            names = archive.namelist()
+            data = json.loads(archive.read("data")) if "data" in names else {}
+    except (zipfile.BadZipFile, EOFError, ValueError) as error:  # ValueError: also invalid JSON or text
+        raise ValueError(
+            f"{path} is not a model saved by GCSL.save: not a valid zip archive ({error}). It may be truncated "
+            "(an interrupted save or copy) or another kind of file."
+        ) from error
+    finally:
+        if isinstance(source, io.BufferedIOBase):
+            source.seek(start)
+    if damaged is not None or "data" not in names or "policy.pth" not in names:
+        raise ValueError(
+            f"{path} is a damaged model archive (bad or missing entry: {damaged or 'data / policy.pth'}); it may be "
+            "truncated. Load an intact copy, or an earlier checkpoint."
+        )
+    if "random_exploration_steps" not in data:
+        policy_module = data.get("policy_class", {}).get("__module__", "an unknown module")
+        raise ValueError(
+            f"{path} was not saved by GCSL: its policy comes from {policy_module}. Load it with the algorithm "
+            "that saved it (e.g. stable_baselines3.TD3.load or PPO.load)."
+        )
 
 
 def _check_hyperparameters(
@@ -304,6 +426,9 @@ def _check_hyperparameters(
         isinstance(learning_rate, (int, float)) and np.isfinite(learning_rate) and learning_rate > 0
     ):
         raise ValueError(f"learning_rate must be a positive finite number or a schedule, got {learning_rate!r}.")
+    for name, value in (("exploration_alpha", exploration_alpha), ("exploration_epsilon", exploration_epsilon)):
+        if not isinstance(value, (int, float, np.number)) or isinstance(value, bool):
+            raise TypeError(f"{name} must be a number, got {value!r}.")
     if not 0.0 <= exploration_alpha < np.inf:
         raise ValueError(f"exploration_alpha must be a finite number >= 0 (1: sample pi itself), got {exploration_alpha!r}.")
     if not 0.0 <= exploration_epsilon <= 1.0:
