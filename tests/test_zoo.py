@@ -44,6 +44,7 @@ def test_hook_costs_no_import_without_rl_zoo3(tmp_path):
     )
     state = json.loads(_python(["-c", code], tmp_path))
     assert "Sb3GcslZooFinder" in state["finders"], "sb3_gcsl_zoo.pth is not installed: pip install -e . (docs/zoo.md)"
+    assert state["finders"].count("Sb3GcslZooFinder") == 1  # site may run the .pth line twice
     assert state["modules"] == []
 
 

@@ -47,11 +47,13 @@ REGISTRATIONS: dict[str, Callable[[ModuleType], None]] = {
 }
 
 # Kept free of imports (``sys`` is always loaded) and of work beyond a tuple lookup per import, since it runs in
-# every interpreter of the environment.
+# every interpreter of the environment. Idempotent: ``site`` may process a site-packages folder, and so this line,
+# more than once (it does so in CPython 3.11 venvs).
 PTH_LINE = (
-    "import sys; sys.meta_path.insert(0, type('Sb3GcslZooFinder', (), {'find_spec': staticmethod("
-    "lambda name, path=None, target=None: __import__('sb3_gcsl.zoo._hook', fromlist=['find_spec'])"
-    f".find_spec(name, path, target) if name in {tuple(REGISTRATIONS)!r} else None)}})())\n"
+    "import sys; any(type(f).__name__ == 'Sb3GcslZooFinder' for f in sys.meta_path) or sys.meta_path.insert(0, "
+    "type('Sb3GcslZooFinder', (), {'find_spec': staticmethod(lambda name, path=None, target=None: "
+    "__import__('sb3_gcsl.zoo._hook', fromlist=['find_spec']).find_spec(name, path, target) "
+    f"if name in {tuple(REGISTRATIONS)!r} else None)}})())\n"
 )
 
 
