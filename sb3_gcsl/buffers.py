@@ -167,10 +167,11 @@ class GCSLReplayBuffer(HerReplayBuffer):
         observations = {key: values[rows, env_indices] for key, values in self.observations.items()}
         observations["desired_goal"] = self.next_achieved_goals[(rows + horizons - 1) % self.buffer_size, env_indices]
         observations = self._normalize_obs(observations, env)  # type: ignore[assignment]
+        # Fancy indexing already made fresh arrays: no second copy
         return GCSLReplayBufferSamples(
-            observations={key: self.to_torch(values) for key, values in observations.items()},
-            actions=self.to_torch(self.actions[rows, env_indices]),
-            horizons=self.to_torch(horizons),
+            observations={key: self.to_torch(values, copy=False) for key, values in observations.items()},
+            actions=self.to_torch(self.actions[rows, env_indices], copy=False),
+            horizons=self.to_torch(horizons, copy=False),
             weights=th.ones(batch_size, device=self.device),
         )
 

@@ -1,5 +1,6 @@
 """Goal-conditioned policies over discretized actions."""
 
+import inspect
 from collections.abc import Sequence
 from typing import Any
 
@@ -38,7 +39,8 @@ class GCSLPolicy(BasePolicy):
     :param features_extractor_kwargs: keyword arguments of the features extractor
     :param normalize_images: whether to divide image observations by 255
     :param optimizer_class: optimizer class
-    :param optimizer_kwargs: keyword arguments of the optimizer, besides the learning rate
+    :param optimizer_kwargs: keyword arguments of the optimizer, besides the learning rate (``foreach=True`` unless
+        given, or ``fused`` is, where the optimizer accepts it)
     """
 
     def __init__(
@@ -89,7 +91,12 @@ class GCSLPolicy(BasePolicy):
         self.features_extractor = self.make_features_extractor()
         input_dim = self.features_extractor.features_dim + int(horizon_conditioned)
         self.logits_net = nn.Sequential(*create_mlp(input_dim, self.discretizer.n_logits, self.net_arch, activation_fn))
-        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+        optimizer_kwargs = dict(self.optimizer_kwargs)
+        if "fused" not in optimizer_kwargs and "foreach" in inspect.signature(self.optimizer_class).parameters:
+            # On the CPU PyTorch defaults to a Python loop over the parameters; the multi-tensor implementation gives
+            # the same updates in fewer kernel calls (a large share of a step of this small MLP)
+            optimizer_kwargs.setdefault("foreach", True)
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **optimizer_kwargs)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
