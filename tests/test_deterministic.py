@@ -1,14 +1,16 @@
 """Seeded runs on the CPU are reproducible."""
 
+import pytest
 import torch as th
+from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_gcsl import GCSL
 
 
-def trained_parameters(seed: int) -> list[th.Tensor]:
+def trained_parameters(seed: int, env_id: str, n_envs: int) -> list[th.Tensor]:
     model = GCSL(
         "MultiInputPolicy",
-        "PointGoal-v0",
+        make_vec_env(env_id, n_envs=n_envs) if n_envs > 1 else env_id,
         seed=seed,
         learning_starts=40,
         random_exploration_steps=60,
@@ -19,8 +21,9 @@ def trained_parameters(seed: int) -> list[th.Tensor]:
     return [p.detach().clone() for p in model.policy.parameters()]
 
 
-def test_same_seed_same_parameters():
-    first, second = trained_parameters(3), trained_parameters(3)
+@pytest.mark.parametrize("env_id, n_envs", [("PointGoal-v0", 1), ("PointGoalDiscrete-v0", 1), ("PointGoal-v0", 2)])
+def test_same_seed_same_parameters(env_id, n_envs):
+    first, second = trained_parameters(3, env_id, n_envs), trained_parameters(3, env_id, n_envs)
     assert all(th.equal(a, b) for a, b in zip(first, second, strict=True))
-    other = trained_parameters(4)
+    other = trained_parameters(4, env_id, n_envs)
     assert not all(th.equal(a, b) for a, b in zip(first, other, strict=True))
