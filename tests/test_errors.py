@@ -30,15 +30,18 @@ class NonFiniteEnv(PointGoalEnv):
         super().__init__()
         self.nan_step, self.key, self.n_steps = nan_step, key, 0
 
-    def _obs(self) -> dict[str, np.ndarray]:
-        obs = super()._obs()
-        if self.n_steps == self.nan_step:
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs, info = super().reset(seed=seed, options=options)
+        if self.nan_step == self.n_steps == 0:
             obs[self.key][0] = np.nan
-        return obs
+        return obs, info
 
     def step(self, action):
         self.n_steps += 1
-        return super().step(action)
+        obs, *rest = super().step(action)
+        if self.n_steps == self.nan_step:
+            obs[self.key][0] = np.nan
+        return obs, *rest
 
 
 def make_gcsl(observation_space: spaces.Space | None = None, action_space: spaces.Space | None = None) -> GCSL:
@@ -119,7 +122,8 @@ def test_invalid_hyperparameters(kwargs, error, message):
 
 @pytest.mark.parametrize(
     "nan_step, key",
-    [(0, "desired_goal"), (7, "observation"), (HORIZON, "achieved_goal")],  # first reset, mid-episode, last state
+    # the first reset; mid-episode; the last state of an episode, which SB3 passes as info["terminal_observation"]
+    [(0, "desired_goal"), (7, "observation"), (HORIZON, "achieved_goal")],
 )
 def test_non_finite_observation_fails_fast(nan_step, key):
     model = GCSL("MultiInputPolicy", gym.wrappers.TimeLimit(NonFiniteEnv(nan_step, key), HORIZON), learning_starts=100)
