@@ -80,7 +80,7 @@ def test_goal_shapes_differ():
         make_gcsl(observation_space=spaces.Dict(observation=GOAL_BOX, achieved_goal=GOAL_BOX, desired_goal=desired))
 
 
-@pytest.mark.parametrize("high", [np.inf, np.array([1.0, np.inf])])
+@pytest.mark.parametrize("high", [np.inf, np.array([1.0, np.inf], dtype=np.float32)])
 def test_unbounded_box_actions(high):
     with pytest.raises(ValueError, match=r"has infinite bounds. Give the action space finite low/high"):
         make_gcsl(action_space=spaces.Box(-1.0, high, (2,), np.float32))
