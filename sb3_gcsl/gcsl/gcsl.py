@@ -288,7 +288,7 @@ class GCSL(OffPolicyAlgorithm):
         )
 
     @classmethod
-    def load(  # type: ignore[override]
+    def load(
         cls: type[SelfGCSL],
         path: str | pathlib.Path | io.BufferedIOBase,
         env: GymEnv | None = None,
