@@ -21,15 +21,21 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=6)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--output-dir", default=os.path.join("docs", "figures"))
+    parser.add_argument(
+        "--load", default=None, help="plot a saved GCSL model (e.g. from python -m sb3_gcsl) instead of training"
+    )
     args = parser.parse_args()
 
     env = gym.make(args.env_id)
-    model = GCSL("MultiInputPolicy", env, seed=args.seed, verbose=1)
-    model.learn(args.timesteps)
+    if args.load:
+        model = GCSL.load(args.load)
+    else:
+        model = GCSL("MultiInputPolicy", env, seed=args.seed, verbose=1)
+        model.learn(args.timesteps)
     paths, goals = collect_trajectories(model, gym.make(args.env_id), args.episodes, seed=args.seed + 1)
     os.makedirs(args.output_dir, exist_ok=True)
     path = os.path.join(args.output_dir, f"trajectories_{args.env_id}.png")
-    plot_trajectories(env, paths, goals, path, title=f"GCSL on {args.env_id}, {args.timesteps} steps")
+    plot_trajectories(env, paths, goals, path, title=f"GCSL on {args.env_id}, {model.num_timesteps} steps")
     print(f"Saved {path}")
 
 
