@@ -33,6 +33,7 @@ def main() -> None:
         model = GCSL("MultiInputPolicy", env, seed=args.seed, verbose=1)
         model.learn(args.timesteps)
     paths, goals = collect_trajectories(model, gym.make(args.env_id), args.episodes, seed=args.seed + 1)
+    env.reset(seed=args.seed + 1)  # the layout of some envs (Lunar Lander's terrain) is drawn at reset
     os.makedirs(args.output_dir, exist_ok=True)
     path = os.path.join(args.output_dir, f"trajectories_{args.env_id}.png")
     plot_trajectories(env, paths, goals, path, title=f"GCSL on {args.env_id}, {model.num_timesteps} steps")
