@@ -8,12 +8,12 @@ the bare loop, the practical limit: a numpy replay of the flattened observations
 relabeled with a later achieved goal of the same episode, one Adam step on the cross-entropy per env step after
 each episode, actions sampled from the same network. Each learner first warms up past ``learning_starts``
 (GCSL's random exploration ends there too, so every measured step acts with the policy), then the learners take
-turns (GCSL, TD3, bare, GCSL, ...) timing windows of ``--steps`` env steps; the table gives the median steps/s
-and the median of the per-round ratios.
+turns (GCSL, TD3, bare, GCSL with PyTorch's per-tensor Adam, GCSL, ...) timing windows of ``--steps`` env steps; the
+table gives the median steps/s and the median of the per-round ratios of GCSL's steps/s to each learner's.
 
 Usage::
 
-    python benchmarks/throughput.py [--envs GoalFourRooms-v0 GoalPusher-v0] [--steps 3000] [--repeats 3]
+    python benchmarks/throughput.py [--envs GoalFourRooms-v0 GoalPusher-v0] [--steps 500] [--repeats 6] [--threads 1]
 """
 
 import argparse
@@ -21,6 +21,7 @@ import itertools
 import subprocess
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -50,9 +51,10 @@ class BareLoop:
     :param buffer_size: capacity in transitions (no wrap-around: at least the number of steps run)
     :param learning_starts: env steps before the first gradient step
     :param seed: seed of the env reset, numpy and torch
+    :param optimizer_kwargs: keyword arguments of Adam besides the learning rate (GCSL's, for the same updates)
     """
 
-    def __init__(self, env_id: str, buffer_size: int, learning_starts: int, seed: int):
+    def __init__(self, env_id: str, buffer_size: int, learning_starts: int, seed: int, optimizer_kwargs: dict[str, Any]):
         self.env = gym.make(env_id)
         observation_space, action_space = self.env.observation_space, self.env.action_space
         assert isinstance(observation_space, gym.spaces.Dict) and isinstance(action_space, gym.spaces.Box)
@@ -74,7 +76,7 @@ class BareLoop:
         for n_in, n_out in itertools.pairwise([int(offsets[-1]), *NET_ARCH]):
             layers += [nn.Linear(n_in, n_out), nn.ReLU()]
         self.net = nn.Sequential(*layers, nn.Linear(NET_ARCH[-1], len(self.bin_actions)))
-        self.optimizer = th.optim.Adam(self.net.parameters(), lr=5e-4)
+        self.optimizer = th.optim.Adam(self.net.parameters(), lr=5e-4, **optimizer_kwargs)
 
         self.inputs = np.zeros((buffer_size, int(offsets[-1])), dtype=np.float32)
         self.next_goals = np.zeros((buffer_size, sizes[goal_index]), dtype=np.float32)
@@ -128,19 +130,30 @@ class BareLoop:
 
 def make_learners(env_id: str, buffer_size: int, learning_starts: int, seed: int) -> dict[str, Callable[[int], None]]:
     """
-    :return: for each learner, a function that runs it for a number of env steps (continuing where it stopped)
+    :param env_id: id of the goal env every learner trains on
+    :param buffer_size: replay capacity of every learner, in transitions
+    :param learning_starts: env steps before the first gradient step
+    :param seed: seed of every learner
+    :return: for each learner, a function that runs it for a number of env steps (continuing where it stopped);
+        the last is GCSL with PyTorch's default per-tensor Adam, to show what ``foreach=True`` brings
     """
-    gcsl = GCSL(
-        "MultiInputPolicy",
-        env_id,
-        buffer_size=buffer_size,
-        learning_starts=learning_starts,
-        random_exploration_steps=learning_starts,
-        batch_size=BATCH_SIZE,
-        policy_kwargs=dict(net_arch=NET_ARCH, n_bins=N_BINS),
-        seed=seed,
-        device="cpu",
-    )
+
+    def make_gcsl(optimizer_kwargs: dict[str, Any]) -> GCSL:
+        return GCSL(
+            "MultiInputPolicy",
+            env_id,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            random_exploration_steps=learning_starts,
+            batch_size=BATCH_SIZE,
+            policy_kwargs=dict(net_arch=NET_ARCH, n_bins=N_BINS, optimizer_kwargs=optimizer_kwargs),
+            seed=seed,
+            device="cpu",
+        )
+
+    gcsl = make_gcsl({})
+    # PyTorch's CPU default, the per-tensor loop, which GCSL used before it asked for foreach=True
+    gcsl_per_tensor_adam = make_gcsl(dict(foreach=False))
     td3 = TD3(
         "MultiInputPolicy",
         env_id,
@@ -159,18 +172,31 @@ def make_learners(env_id: str, buffer_size: int, learning_starts: int, seed: int
     )
     n_actions = td3.action_space.shape[0]
     td3.action_noise = NormalActionNoise(np.zeros(n_actions), 0.2 * np.ones(n_actions))
-    bare = BareLoop(env_id, buffer_size, learning_starts, seed)
+    # The bare loop runs Adam as GCSL's policy does (foreach or not), so that the two do the same arithmetic
+    adam_kwargs = {key: gcsl.policy.optimizer.defaults[key] for key in ("foreach", "fused")}
+    bare = BareLoop(env_id, buffer_size, learning_starts, seed, adam_kwargs)
 
     def run_sb3(model: GCSL | TD3) -> Callable[[int], None]:
         return lambda n_steps: model.learn(n_steps, reset_num_timesteps=model.num_timesteps == 0)
 
-    return {"GCSL": run_sb3(gcsl), "TD3+HER": run_sb3(td3), "bare loop": bare.learn}
+    return {
+        "GCSL": run_sb3(gcsl),
+        "TD3+HER": run_sb3(td3),
+        "bare loop": bare.learn,
+        "GCSL, Adam foreach=False": run_sb3(gcsl_per_tensor_adam),
+    }
 
 
 def benchmark_env(env_id: str, steps: int, repeats: int, learning_starts: int, warmup: int, seed: int) -> list[dict]:
     """
     Warm every learner up, then time ``repeats`` rounds of ``steps`` env steps of each, alternating.
 
+    :param env_id: id of the goal env
+    :param steps: env steps per timed window
+    :param repeats: timed windows per learner
+    :param learning_starts: env steps before the first gradient step
+    :param warmup: untimed env steps of each learner first
+    :param seed: seed of every learner
     :return: one row per learner: median, min and max steps/s, and the median per-round ratio of GCSL to it
     """
     learners = make_learners(env_id, warmup + repeats * steps, learning_starts, seed)
@@ -212,18 +238,19 @@ def git_commit() -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument("--envs", nargs="+", default=["GoalFourRooms-v0", "GoalPusher-v0"], help="env ids")
-    parser.add_argument("--steps", type=int, default=3000, help="env steps per timed window")
-    parser.add_argument("--repeats", type=int, default=3, help="timed windows per learner")
+    parser.add_argument("--steps", type=int, default=500, help="env steps per timed window")
+    parser.add_argument("--repeats", type=int, default=6, help="timed windows per learner")
     parser.add_argument("--learning-starts", type=int, default=1000, help="env steps before training")
     parser.add_argument("--warmup", type=int, default=1500, help="untimed env steps first (more than learning starts)")
     parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--seed", type=int, default=0, help="seed of every learner")
     parser.add_argument("--output", default="throughput.csv", help="CSV file name in benchmarks/results/")
+    parser.add_argument("--commit", help="commit of the sb3_gcsl measured, for the CSV (default: this checkout's HEAD)")
     args = parser.parse_args()
 
     th.set_num_threads(args.threads)
     info = machine_info()
-    commit = git_commit()
+    commit = args.commit or git_commit()
     rows = []
     for env_id in args.envs:
         for row in benchmark_env(env_id, args.steps, args.repeats, args.learning_starts, args.warmup, args.seed):
