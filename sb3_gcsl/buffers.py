@@ -41,9 +41,11 @@ class GCSLReplayBuffer(HerReplayBuffer):
     D of Algorithm 1 (for fixed-length episodes this is also "pick a trajectory, then two of its time steps").
     Only finished episodes are sampled, so the unwritten future of a running episode is never used.
 
-    Memory: only the observation dict, the action and the *next* achieved goal (the goal of the last state of an
-    episode lives nowhere else) are stored, plus one int32 per transition, the number of later states in its
-    episode. There are no ``next_observations``, rewards, dones or info dicts, unlike ``HerReplayBuffer``.
+    Memory: only what relabeling needs is stored: the observation dict without ``desired_goal`` (every sample
+    replaces the commanded goal by a reached one, so it is never read), the action and the *next* achieved goal
+    (the goal of the last state of an episode lives nowhere else), plus one int32 per transition, the number of
+    later states in its episode. There are no ``next_observations``, rewards, dones or info dicts, unlike
+    ``HerReplayBuffer``.
     When the buffer is full, new transitions overwrite the oldest ones; the surviving tail of a partly
     overwritten episode stays usable, because relabeling only looks forward in time.
 
@@ -91,6 +93,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
         self.observations = {
             key: np.zeros((self.buffer_size, self.n_envs, *shape), dtype=observation_space[key].dtype)
             for key, shape in self.obs_shape.items()
+            if key != "desired_goal"
         }
         self.actions = np.zeros(
             (self.buffer_size, self.n_envs, self.action_dim), dtype=self._maybe_cast_dtype(action_space.dtype)
@@ -115,15 +118,15 @@ class GCSLReplayBuffer(HerReplayBuffer):
         Store one step of every env. ``next_obs`` must hold the true last observation of finished episodes
         (SB3's ``terminal_observation``), which ``OffPolicyAlgorithm`` takes care of. Rewards and infos are ignored.
 
-        :param obs: observation dict before the step
+        :param obs: observation dict before the step (its ``desired_goal`` is not stored)
         :param next_obs: observation dict after the step
         :param action: actions taken (scaled to [-1, 1] for Box spaces)
         :param reward: unused
         :param done: whether each env's episode ended with this step (terminated or truncated)
         :param infos: unused
         """
-        for key, value in obs.items():
-            self.observations[key][self.pos] = np.asarray(value).reshape((self.n_envs, *self.obs_shape[key]))
+        for key, stored in self.observations.items():
+            stored[self.pos] = np.asarray(obs[key]).reshape((self.n_envs, *self.obs_shape[key]))
         self.actions[self.pos] = np.asarray(action).reshape((self.n_envs, self.action_dim))
         self.next_achieved_goals[self.pos] = np.asarray(next_obs["achieved_goal"]).reshape(self.next_achieved_goals.shape[1:])
         self.steps_to_end[self.pos] = 0

@@ -169,17 +169,19 @@ def test_bad_max_relabel_horizon(bad):
         make_buffer(max_relabel_horizon=bad)
 
 
-def test_memory_per_transition_vs_raw():
-    # FetchPush-v4 spaces: observation 25, goals 3, action 4 (float32)
-    goal = spaces.Box(-np.inf, np.inf, (3,), np.float32)
+@pytest.mark.parametrize(
+    ("obs_dim", "goal_dim", "action_dim", "dtype"),
+    [(25, 3, 4, np.float64), (2, 2, 2, np.float32), (4, 4, 2, np.float32)],  # FetchPush-v4, GoalFourRooms, GoalPusher
+)
+def test_memory_per_transition_vs_raw(obs_dim, goal_dim, action_dim, dtype):
+    goal = spaces.Box(-np.inf, np.inf, (goal_dim,), dtype)
     obs_space = spaces.Dict(
-        {"observation": spaces.Box(-np.inf, np.inf, (25,), np.float32), "achieved_goal": goal, "desired_goal": goal}
+        {"observation": spaces.Box(-np.inf, np.inf, (obs_dim,), dtype), "achieved_goal": goal, "desired_goal": goal}
     )
-    action_space = spaces.Box(-1, 1, (4,), np.float32)
+    action_space = spaces.Box(-1, 1, (action_dim,), np.float32)
     n = 10_000
     buffer = GCSLReplayBuffer(n, obs_space, action_space, device="cpu")
-    stored = sum(v.nbytes for v in vars(buffer).values() if isinstance(v, np.ndarray)) + sum(
-        v.nbytes for v in buffer.observations.values()
-    )
-    raw = (25 + 3 + 3 + 4) * 4 * n
+    arrays = [*buffer.observations.values(), *(v for v in vars(buffer).values() if isinstance(v, np.ndarray))]
+    stored = sum(array.nbytes for array in arrays)
+    raw = ((obs_dim + 2 * goal_dim) * np.dtype(dtype).itemsize + action_dim * 4) * n
     assert stored / raw <= 1.25
