@@ -76,6 +76,8 @@ class GCSLPolicy(BasePolicy):
                 f"horizon_conditioned=True needs max_horizon, the episode length, as an int >= 1 (got {max_horizon!r}). "
                 "Use an env with a TimeLimit or pass policy_kwargs=dict(max_horizon=...)."
             )
+        if net_arch is not None and not all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in net_arch):
+            raise ValueError(f"net_arch must be a list of positive layer sizes such as [400, 300], got {net_arch!r}.")
         self.net_arch = [400, 300] if net_arch is None else list(net_arch)
         self.activation_fn = activation_fn
         self.n_bins = n_bins

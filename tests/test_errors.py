@@ -113,6 +113,7 @@ def test_unsupported_action_space():
         (dict(policy_kwargs=dict(n_bins=1)), ValueError, "needs at least 2 bins"),
         (dict(policy_kwargs=dict(n_bins=[3, 3, 3])), ValueError, "n_bins has 3 entries but the action space has 2"),
         (dict(policy_kwargs=dict(discretization="grid")), ValueError, "discretization must be one of"),
+        (dict(policy_kwargs=dict(net_arch=[400, -3])), ValueError, "net_arch must be a list of positive layer sizes"),
     ],
 )
 def test_invalid_hyperparameters(kwargs, error, message):
