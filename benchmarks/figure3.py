@@ -41,8 +41,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
-import torch as th
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -169,7 +167,7 @@ def train(run: Run, eval_freq: int, log_folder: Path) -> tuple[Path, float]:
         subprocess.run(
             command, check=True, cwd=REPO, stdout=log_file, stderr=subprocess.STDOUT, env=os.environ | {"OMP_NUM_THREADS": "1"}
         )
-    timing_path.write_text(json.dumps({"start": start, "end": time.time()}))
+    timing_path.write_text(json.dumps({"start": start}))
     return experiment, start
 
 
@@ -201,7 +199,10 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
     :param n_eval_episodes: greedy episodes per evaluation
     :return: one summary row per evaluation
     """
-    # Imported here: the zoo's ALGOS holds "gcsl" once sb3_gcsl's import hook has run (docs/zoo.md).
+    # Imported here, so that importing this module (benchmarks/plot_figure3.py does) loads neither torch nor the zoo.
+    # The zoo's ALGOS holds "gcsl" through sb3_gcsl's import hook (docs/zoo.md).
+    import gymnasium as gym
+    import torch as th
     from rl_zoo3.utils import ALGOS as ZOO_ALGOS
 
     import sb3_gcsl.envs  # noqa: F401  (registers the Goal* envs)
