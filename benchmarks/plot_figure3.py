@@ -6,8 +6,9 @@ standard deviation (shaded) against env steps, one panel per env and one line pe
 ``docs/figures/figure3_success.png`` (success rate) and ``docs/figures/figure3_distance.png`` (final distance to
 the goal). In ``docs/RESULTS.md`` it replaces the text between the ``<!-- figure3:begin -->`` and
 ``<!-- figure3:end -->`` markers (or appends it, markers included) with the table of the last evaluation of each
-run (mean +- std over seeds), the wall-clock time, the machine (``/proc/cpuinfo``, ``nproc``), the budgets and the
-commands; the rest of the file is left as written::
+run (mean +- std over seeds), the wall-clock time, the machine (``/proc/cpuinfo``, ``nproc``), the budget and the
+commands (the budget and the evaluation interval are read from ``summary.csv``: the steps of the last and of the first
+evaluation); the rest of the file is left as written::
 
     python benchmarks/plot_figure3.py
 """
