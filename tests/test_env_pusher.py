@@ -1,10 +1,8 @@
-import warnings
-
 import gymnasium as gym
 import numpy as np
 import pytest
 from gl_backend import NO_GL_REASON
-from gymnasium.utils.env_checker import check_env
+from goal_env_checks import check_goal_env_api, check_seeding
 
 from sb3_gcsl import GCSL
 from sb3_gcsl.envs import pusher
@@ -29,33 +27,11 @@ def rollout(env: gym.Env, seed: int) -> tuple[list[float], list[dict], list[np.n
 
 
 def test_check_env_and_spaces():
-    env = gym.make(ENV_ID)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env.unwrapped, skip_render_check=NO_GL_REASON is not None)
-    assert [str(w.message) for w in caught] == []
-    assert env.spec.max_episode_steps == 50
-    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-    obs, info = env.reset(seed=0)
-    assert set(obs) == {"observation", "achieved_goal", "desired_goal"}
-    assert all(value.shape == (4,) and value.dtype == np.float32 for value in obs.values())
-    np.testing.assert_array_equal(obs["observation"], obs["achieved_goal"])
-    assert isinstance(info["is_success"], bool) and isinstance(info["distance"], float)
-    env.close()
+    check_goal_env_api(ENV_ID, state_dim=4)
 
 
 def test_start_and_seeding():
-    def trajectory(seed: int) -> np.ndarray:
-        env = gym.make(ENV_ID)
-        obs, _ = env.reset(seed=seed)
-        env.action_space.seed(seed)
-        states = [obs["observation"], obs["desired_goal"]]
-        states += [env.step(env.action_space.sample())[0]["observation"] for _ in range(10)]
-        return np.array(states)
-
-    first, again, other = trajectory(3), trajectory(3), trajectory(4)
-    np.testing.assert_array_equal(first, again)
-    assert not np.array_equal(first, other)
+    check_seeding(ENV_ID)
     # Both in the bottom-left corner, not touching.
     starts = np.array([GoalPusherEnv().reset(seed=seed)[0]["observation"] for seed in range(100)])
     assert np.all(np.linalg.norm(starts[:, :2] - starts[:, 2:], axis=1) > pusher.CONTACT_DISTANCE)
