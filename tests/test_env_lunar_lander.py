@@ -114,13 +114,3 @@ def test_render_and_layout():
     assert layout["xy_indices"] == (0, 1) and len(layout["walls"]) == 10
     with pytest.raises(ValueError, match="render_mode"):
         GoalLunarLanderEnv(render_mode="human")
-
-
-def test_gcsl_smoke_train():
-    gcsl = pytest.importorskip("sb3_gcsl")
-    env = gym.make("GoalLunarLander-v0")
-    model = gcsl.GCSL("MultiInputPolicy", env, learning_starts=100, random_exploration_steps=100, seed=0)
-    model.learn(300)
-    obs, _ = env.reset(seed=0)
-    action, _ = model.predict(obs, deterministic=True)
-    assert env.action_space.contains(int(action))

@@ -4,7 +4,6 @@ import pytest
 from gl_backend import NO_GL_REASON
 from goal_env_checks import check_goal_env_api, check_seeding
 
-from sb3_gcsl import GCSL
 from sb3_gcsl.envs import pusher
 from sb3_gcsl.envs.pusher import GoalPusherEnv
 from sb3_gcsl.envs.scripted import PusherScriptedPolicy
@@ -121,21 +120,3 @@ def test_render():
     assert frame.shape == (84, 84, 3) and frame.dtype == np.uint8
     assert frame.std() > 10
     env.close()
-
-
-def test_gcsl_smoke():
-    env = gym.make(ENV_ID)
-    # A small network and batch: this checks the env works with GCSL end to end, not learning speed.
-    model = GCSL(
-        "MultiInputPolicy",
-        env,
-        learning_starts=100,
-        random_exploration_steps=100,
-        batch_size=32,
-        policy_kwargs={"net_arch": [32, 32]},
-        seed=0,
-    )
-    model.learn(300)
-    obs, _ = env.reset(seed=0)
-    action, _ = model.predict(obs, deterministic=True)
-    assert env.action_space.contains(np.asarray(action, dtype=np.float32))

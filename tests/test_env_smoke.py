@@ -1,0 +1,28 @@
+"""GCSL trains end to end on each of the paper's envs (a smoke test, not a learning test)."""
+
+import gymnasium as gym
+import pytest
+
+import sb3_gcsl.envs  # noqa: F401  (registers the ids)
+from sb3_gcsl import GCSL
+
+
+@pytest.mark.parametrize("env_id", ["GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0", "GoalLunarLanderContinuous-v0"])
+def test_gcsl_trains_and_acts(env_id):
+    env = gym.make(env_id)
+    # A small network and batch: this checks the env works with GCSL, not learning speed
+    model = GCSL(
+        "MultiInputPolicy",
+        env,
+        learning_starts=100,
+        random_exploration_steps=100,
+        batch_size=32,
+        policy_kwargs={"net_arch": [32, 32]},
+        seed=0,
+    )
+    model.learn(300)
+    assert model._n_updates == 200
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.contains(action)
+    env.close()
