@@ -49,6 +49,47 @@ def test_episodic_train_freq_with_two_envs_is_refused():
         GCSL("MultiInputPolicy", make_vec_env("PointGoal-v0", n_envs=2), train_freq=(1, "episode"))
 
 
+def test_load_with_more_envs_trains_in_episode_length_blocks(tmp_path):
+    GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **SMALL).learn(100).save(tmp_path / "one_env")
+    model = GCSL.load(tmp_path / "one_env", env=make_vec_env("PointGoal-v0", n_envs=2, seed=0))
+    assert (model.train_freq.frequency, model.train_freq.unit.value) == (20, "step")  # as built with 2 envs
+    model.learn(200, reset_num_timesteps=False)  # SB3 asserted "You must use only one env when doing episodic training."
+    assert model.num_timesteps == 300
+    # and back to one env: one episode again
+    model.save(tmp_path / "two_envs")
+    model = GCSL.load(tmp_path / "two_envs", env=make_vec_env("PointGoal-v0", n_envs=1, seed=0))
+    assert model.train_freq.unit.value == "episode"
+    model.learn(40, reset_num_timesteps=False)
+
+
+def test_load_with_more_envs_keeps_an_explicit_train_freq(tmp_path):
+    GCSL("MultiInputPolicy", "PointGoal-v0", train_freq=(1, "episode"), **SMALL).save(tmp_path / "episodic")
+    with pytest.raises(ValueError, match=r"one env only.*train_freq=None"):
+        GCSL.load(tmp_path / "episodic", env=make_vec_env("PointGoal-v0", n_envs=2))
+    model = GCSL.load(tmp_path / "episodic", env=make_vec_env("PointGoal-v0", n_envs=2), train_freq=None)
+    assert (model.train_freq.frequency, model.train_freq.unit.value) == (20, "step")
+    model = GCSL.load(tmp_path / "episodic", env=make_vec_env("PointGoal-v0", n_envs=2), train_freq=(7, "step"))
+    assert (model.train_freq.frequency, model.train_freq.unit.value) == (7, "step")
+    GCSL("MultiInputPolicy", "PointGoal-v0", train_freq=(10, "step"), **SMALL).save(tmp_path / "steps")
+    assert GCSL.load(tmp_path / "steps", env=make_vec_env("PointGoal-v0", n_envs=2)).train_freq.frequency == 10
+
+
+def test_set_env_with_other_number_of_envs_is_a_value_error(tmp_path):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", **SMALL)
+    with pytest.raises(ValueError, match=r"as many envs as the model has \(1\), got 2.*GCSL.load\(path, env=env\)"):
+        model.set_env(make_vec_env("PointGoal-v0", n_envs=2))
+    model.set_env(make_vec_env("PointGoal-v0", n_envs=1))
+    model.learn(40)
+
+
+def test_replay_buffer_of_other_number_of_envs_is_refused(tmp_path):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", **SMALL).learn(40)
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+    two_envs = GCSL("MultiInputPolicy", make_vec_env("PointGoal-v0", n_envs=2), **SMALL)
+    with pytest.raises(ValueError, match=r"episodes of 1 env\(s\), but the model runs 2"):
+        two_envs.load_replay_buffer(tmp_path / "buffer.pkl")
+
+
 def test_early_termination():
     model = GCSL("MultiInputPolicy", "PointGoalTerminating-v0", seed=0, **SMALL).learn(300)
     buffer = model.replay_buffer

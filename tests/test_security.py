@@ -9,7 +9,7 @@ from stable_baselines3 import TD3
 
 from sb3_gcsl import GCSL
 
-GCSL_ENTRIES = ("random_exploration_steps", "exploration_alpha", "exploration_epsilon")
+GCSL_ENTRIES = ("random_exploration_steps", "exploration_alpha", "exploration_epsilon", "_default_train_freq")
 
 
 def saved_data(path: Path) -> dict[str, Any]:

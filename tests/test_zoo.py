@@ -72,6 +72,12 @@ def test_gcsl_train_logs_success_and_enjoy_loads_it(tmp_path):
     )
     assert "Success rate:" in out and "2 Episodes" in out
 
+    # Continue training with more envs: the default train_freq becomes one episode length of steps
+    # (SB3 asserted "You must use only one env when doing episodic training.")
+    _train("gcsl", tmp_path, "-i", str(run_dir / "GoalFourRooms-v0.zip"), "-n", "200", "--seed", "0",
+           "--num-threads", "1", "--eval-freq", "-1", "-params", "n_envs:2")  # fmt: skip
+    assert (tmp_path / "logs" / "gcsl" / "GoalFourRooms-v0_2" / "GoalFourRooms-v0.zip").is_file()
+
 
 @pytest.mark.parametrize(("algo", "params"), [("td3", ("learning_starts:100",)), ("trpo", ("n_steps:128", "batch_size:64"))])
 def test_paper_baselines_train(tmp_path, algo, params):

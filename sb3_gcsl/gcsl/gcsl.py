@@ -14,6 +14,7 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFrequencyUnit
+from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer
 from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
@@ -124,12 +125,12 @@ class GCSL(OffPolicyAlgorithm):
         self.exploration_alpha = exploration_alpha
         self.exploration_epsilon = exploration_epsilon
         self._episode_steps: np.ndarray | None = None
+        # Saved with the model, so that a load with another number of envs derives the default again
+        self._default_train_freq = train_freq is None
 
         if self.env is not None:
             horizon = _time_limit(self.env)
-            if train_freq is None and self.n_envs > 1:
-                self.train_freq = (horizon or 50, "step")
-            self._check_train_freq()
+            self._resolve_train_freq()
             if horizon is not None and self.buffer_size < horizon * self.n_envs:
                 raise ValueError(
                     f"buffer_size={self.buffer_size} cannot hold one episode ({horizon} steps) of each of the "
@@ -139,6 +140,16 @@ class GCSL(OffPolicyAlgorithm):
                 self.policy_kwargs["max_horizon"] = horizon
         if _init_setup_model:
             self._setup_model()
+
+    def _resolve_train_freq(self) -> None:
+        """
+        Derive the default ``train_freq`` (``None``) from the current number of envs, then check it. Runs at
+        construction and in ``_setup_model``, hence also in ``load``, whose env may have more envs than the saved model.
+        """
+        if self._default_train_freq:
+            horizon = None if self.env is None else _time_limit(self.env)
+            self.train_freq = (1, "episode") if self.n_envs == 1 else (horizon or 50, "step")
+        self._check_train_freq()
 
     def _check_train_freq(self) -> None:
         freq = self.train_freq if isinstance(self.train_freq, tuple) else (self.train_freq, "step")
@@ -150,10 +161,12 @@ class GCSL(OffPolicyAlgorithm):
         if self.n_envs > 1 and str(getattr(freq[1], "value", freq[1])) == TrainFrequencyUnit.EPISODE.value:
             raise ValueError(
                 f"train_freq={self.train_freq!r} counts episodes, which SB3 supports with one env only, but the env has "
-                f"{self.n_envs}. Use train_freq=None (one episode length of steps) or (n, 'step')."
+                f"{self.n_envs}. Use train_freq=None (one episode length of steps) or (n, 'step'); for a loaded model, "
+                "GCSL.load(path, env=env, train_freq=None)."
             )
 
     def _setup_model(self) -> None:
+        self._resolve_train_freq()
         if self.replay_buffer is None:
             # Built here rather than in OffPolicyAlgorithm, whose HerReplayBuffer branch insists on an env:
             # relabeling needs none, and rl_zoo3's enjoy loads models without one.
@@ -312,8 +325,28 @@ class GCSL(OffPolicyAlgorithm):
         :param kwargs: attributes to change on the loaded model
         :return: the loaded model
         """
-        _check_model_file(path)
+        data = _check_model_file(path)
+        if "train_freq" in kwargs:
+            kwargs["_default_train_freq"] = kwargs["train_freq"] is None
+        elif "_default_train_freq" not in data:  # saved before GCSL recorded it: keep the saved train_freq
+            kwargs["_default_train_freq"] = False
         return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+
+    def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
+        """
+        Set the env to train on, as SB3's ``set_env``: its spaces and number of envs must equal the model's.
+
+        :param env: the new env
+        :param force_reset: reset the env before training
+        """
+        n_envs = env.num_envs if isinstance(env, VecEnv) else 1
+        if n_envs != self.n_envs:
+            raise ValueError(
+                f"set_env needs as many envs as the model has ({self.n_envs}), got {n_envs}: the replay buffer has one "
+                f"column per env. To go on with {n_envs} envs, save the model and use GCSL.load(path, env=env), which "
+                "builds a new replay buffer (the default train_freq=None then trains every episode length of steps)."
+            )
+        super().set_env(env, force_reset)
 
     def load_replay_buffer(
         self,
@@ -335,6 +368,11 @@ class GCSL(OffPolicyAlgorithm):
             ) from error
         if not isinstance(replay_buffer, GCSLReplayBuffer):
             raise TypeError(f"{path} holds a {type(replay_buffer).__name__}, not a GCSLReplayBuffer saved by GCSL.")
+        if replay_buffer.n_envs != self.n_envs:
+            raise ValueError(
+                f"The replay buffer in {path} holds episodes of {replay_buffer.n_envs} env(s), but the model runs "
+                f"{self.n_envs}: load it into a model with {replay_buffer.n_envs} env(s)."
+            )
         if (replay_buffer.observation_space, replay_buffer.action_space) != (self.observation_space, self.action_space):
             raise ValueError(
                 f"The replay buffer in {path} was saved with observation space {replay_buffer.observation_space} and "
@@ -360,12 +398,13 @@ def _time_limit(env) -> int | None:
     return None if spec is None else spec.max_episode_steps
 
 
-def _check_model_file(path: str | pathlib.Path | io.BufferedIOBase) -> None:
+def _check_model_file(path: str | pathlib.Path | io.BufferedIOBase) -> dict[str, Any]:
     """
     Raise a ``FileNotFoundError`` / ``ValueError`` unless ``path`` (or ``path`` + ".zip", as SB3 tries) is an intact
     zip archive written by ``GCSL.save``. Only the JSON of the ``data`` entry is parsed: nothing is unpickled.
 
     :param path: path or file-like object given to ``GCSL.load`` (a file-like object is read, then rewound)
+    :return: the ``data`` entry, parsed as JSON
     """
     source: pathlib.Path | io.BufferedIOBase = path if isinstance(path, io.BufferedIOBase) else pathlib.Path(path)
     if isinstance(source, pathlib.Path) and not source.exists():
@@ -397,6 +436,7 @@ def _check_model_file(path: str | pathlib.Path | io.BufferedIOBase) -> None:
             f"{path} was not saved by GCSL: its policy comes from {policy_module}. Load it with the algorithm "
             "that saved it (e.g. stable_baselines3.TD3.load or PPO.load)."
         )
+    return data
 
 
 def _check_hyperparameters(
