@@ -31,6 +31,27 @@ class GCSLReplayBufferSamples(NamedTuple):
     weights: th.Tensor
 
 
+def _unsupported(name: str, reason: str) -> Any:
+    """A method of ``HerReplayBuffer`` / ``DictReplayBuffer`` that cannot work on ``GCSLReplayBuffer``: it raises why."""
+
+    def method(self: "GCSLReplayBuffer", *args: Any, **kwargs: Any) -> Any:
+        raise NotImplementedError(f"{type(self).__name__}.{name} is not supported: {reason}")
+
+    method.__name__ = method.__qualname__ = name
+    method.__doc__ = f"Not supported (raises ``NotImplementedError``): {reason}"
+    return method
+
+
+_NO_TRANSITIONS = (
+    "the buffer stores no next_observations, rewards or dones, only what relabeling needs; sample() draws relabeled "
+    "(state, action, goal, horizon) tuples."
+)
+_NO_HER_GOALS = (
+    "HER's goal relabeling reads episode bounds (ep_start, ep_length), infos and next_observations, which this buffer "
+    "does not store; sample() relabels with the reached states instead (_sample_pairs)."
+)
+
+
 class GCSLReplayBuffer(HerReplayBuffer):
     """
     Replay buffer for Goal-Conditioned Supervised Learning (Ghosh et al., 2021, Algorithm 1).
@@ -49,6 +70,19 @@ class GCSLReplayBuffer(HerReplayBuffer):
     When the buffer is full, new transitions overwrite the oldest ones; the surviving tail of a partly
     overwritten episode stays usable, because relabeling only looks forward in time.
 
+    Why a ``HerReplayBuffer``: it is HER's hindsight relabeling without rewards, so code that asks
+    ``isinstance(buffer, HerReplayBuffer)`` to spot a goal-relabeling buffer (one that needs ``set_env`` after
+    unpickling and ``truncate_last_trajectory`` before a restart) gets the right answer. SB3 itself asks only in
+    ``OffPolicyAlgorithm._setup_model`` and ``load_replay_buffer``, which GCSL replaces (they insist on an env, and
+    SB3's ``load_replay_buffer`` reads ``dones`` and ``handle_timeout_termination``, which this buffer lacks).
+    ``HerReplayBuffer.__init__`` is skipped: it would allocate ``next_observations``, rewards, dones and an info dict
+    per transition. What is inherited and relied on: ``HerReplayBuffer.__getstate__`` / ``__setstate__``, which leave
+    the env out of the pickle that ``save_replay_buffer`` writes (``GCSL.load_replay_buffer`` sets it again),
+    ``set_env``, and ``BaseBuffer``'s ``size``, ``to_torch`` and observation normalisation. The inherited methods that
+    read arrays this buffer does not have (HER's goal sampling and virtual transitions, ``DictReplayBuffer._get_samples``)
+    raise ``NotImplementedError`` saying so; ``reset`` and ``extend`` are overridden to work on stored trajectories
+    (``tests/test_buffer.py`` checks every method of ``HerReplayBuffer``).
+
     :param buffer_size: maximum number of stored transitions (over all envs)
     :param observation_space: goal-conditioned ``Dict`` observation space
     :param action_space: action space
@@ -60,8 +94,12 @@ class GCSLReplayBuffer(HerReplayBuffer):
         inverse-model ablation
     """
 
-    # Read by OffPolicyAlgorithm.load_replay_buffer; GCSL has no value targets, hence no timeout handling
-    handle_timeout_termination = False
+    # HER's relabeling and DictReplayBuffer's transition sampling read arrays this buffer does not allocate
+    _get_samples = _unsupported("_get_samples", _NO_TRANSITIONS)
+    _get_real_samples = _unsupported("_get_real_samples", _NO_HER_GOALS)
+    _get_virtual_samples = _unsupported("_get_virtual_samples", _NO_HER_GOALS)
+    _sample_goals = _unsupported("_sample_goals", _NO_HER_GOALS)
+    _compute_episode_length = _unsupported("_compute_episode_length", _NO_HER_GOALS)
 
     def __init__(
         self,
@@ -145,6 +183,43 @@ class GCSLReplayBuffer(HerReplayBuffer):
         self.steps_to_end[rows, env_idx] = np.arange(length, 0, -1)
         self._longest_episode = max(self._longest_episode, length)
         self._running_lengths[env_idx] = 0
+
+    def extend(  # type: ignore[override]
+        self,
+        obs: dict[str, np.ndarray],
+        next_obs: dict[str, np.ndarray],
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: list[list[dict[str, Any]]],
+    ) -> None:
+        """
+        Store several consecutive steps of every env, as that many calls of ``add``: every argument has a leading
+        axis of steps (``BaseBuffer.extend`` cannot split observation dicts along it).
+
+        :param obs: observation dict, each entry of shape (n_steps, n_envs, ...)
+        :param next_obs: next observation dict, same shapes
+        :param action: actions, shape (n_steps, n_envs, ...)
+        :param reward: unused, shape (n_steps, n_envs)
+        :param done: episode ends, shape (n_steps, n_envs)
+        :param infos: unused, one list of n_envs dicts per step
+        """
+        for step in range(len(action)):
+            self.add(
+                {key: value[step] for key, value in obs.items()},
+                {key: value[step] for key, value in next_obs.items()},
+                action[step],
+                reward[step],
+                done[step],
+                infos[step],
+            )
+
+    def reset(self) -> None:
+        """Forget every stored transition and running episode (the arrays are kept and overwritten later)."""
+        super().reset()
+        self.steps_to_end[:] = 0
+        self._running_lengths[:] = 0
+        self._longest_episode = 0
 
     def truncate_last_trajectory(self) -> None:
         """

@@ -1,10 +1,14 @@
 """Invariants of GCSLReplayBuffer's storage and relabeling."""
 
+import pickle
+import types
+
 import numpy as np
 import pytest
 import torch as th
 from gymnasium import spaces
 from scipy import stats
+from stable_baselines3 import HerReplayBuffer
 
 from sb3_gcsl import GCSLReplayBuffer
 
@@ -185,3 +189,120 @@ def test_memory_per_transition_vs_raw(obs_dim, goal_dim, action_dim, dtype):
     stored = sum(array.nbytes for array in arrays)
     raw = ((obs_dim + 2 * goal_dim) * np.dtype(dtype).itemsize + action_dim * 4) * n
     assert stored / raw <= 1.25
+
+
+def inherited_methods() -> set[str]:
+    """Every method (dunder ones included) that ``HerReplayBuffer`` defines or inherits from SB3's buffer classes."""
+    sb3_classes = [cls for cls in HerReplayBuffer.__mro__ if cls.__module__.startswith("stable_baselines3")]
+    return {
+        name
+        for cls in sb3_classes
+        for name, value in vars(cls).items()
+        if isinstance(value, (types.FunctionType, staticmethod, classmethod, property))
+    }
+
+
+# GCSLReplayBuffer methods that must raise (their message says why), with arguments to call them with
+UNSUPPORTED = {
+    "_get_samples": (np.zeros(2, dtype=int),),
+    "_get_real_samples": (np.zeros(2, dtype=int), np.zeros(2, dtype=int)),
+    "_get_virtual_samples": (np.zeros(2, dtype=int), np.zeros(2, dtype=int)),
+    "_sample_goals": (np.zeros(2, dtype=int), np.zeros(2, dtype=int)),
+    "_compute_episode_length": (np.zeros(2, dtype=int), np.zeros(2, dtype=int)),
+}
+
+
+def filled_buffer(env=None) -> GCSLReplayBuffer:
+    buffer = GCSLReplayBuffer(100, OBS_SPACE, ACTION_SPACE, env=env, device="cpu")
+    add_episodes(buffer, [[5, 7]])
+    return buffer
+
+
+def check_pickle_drops_env(buffer: GCSLReplayBuffer) -> None:
+    buffer.env = object()  # an env need not be picklable
+    loaded = pickle.loads(pickle.dumps(buffer))
+    assert loaded.env is None and loaded.size() == buffer.size() == 12
+    np.testing.assert_array_equal(loaded.steps_to_end[:12], buffer.steps_to_end[:12])
+    check_relabeling(loaded.sample(256), {0: 5, 1: 7})
+
+
+def check_set_env(buffer: GCSLReplayBuffer) -> None:
+    env = object()
+    buffer.set_env(env)
+    assert buffer.env is env
+    with pytest.raises(ValueError, match="already initialized"):
+        buffer.set_env(object())
+
+
+def check_extend(buffer: GCSLReplayBuffer) -> None:
+    # Three steps of one env in one call: the same as three calls of add
+    steps, ids = np.arange(3), np.full(3, 9)
+    obs = {key: value[:, None] for key, value in labeled_obs(ids, steps).items()}
+    next_obs = {key: value[:, None] for key, value in labeled_obs(ids, steps + 1).items()}
+    buffer.extend(obs, next_obs, np.zeros((3, 1, 1)), np.zeros((3, 1)), np.array([[False], [False], [True]]), [[{}]] * 3)
+    assert buffer.size() == 15 and buffer.steps_to_end[12:15, 0].tolist() == [3, 2, 1]
+    check_relabeling(buffer.sample(512), {0: 5, 1: 7, 9: 3})
+
+
+def check_reset(buffer: GCSLReplayBuffer) -> None:
+    buffer.reset()
+    assert buffer.size() == 0
+    with pytest.raises(RuntimeError, match="end of the first episode"):
+        buffer.sample(4)
+    add_episodes(buffer, [[4]], first_id=3)
+    check_relabeling(buffer.sample(256), {3: 4})
+
+
+def check_init_and_size(buffer: GCSLReplayBuffer) -> None:
+    assert set(buffer.observations) == {"observation", "achieved_goal"} and buffer.actions.shape == (100, 1, 1)
+    assert buffer.size() == 12
+
+
+def check_static_helpers(buffer: GCSLReplayBuffer) -> None:
+    assert buffer.to_torch(np.ones(2)).device.type == "cpu"
+    assert buffer.swap_and_flatten(np.zeros((3, 2, 4))).shape == (6, 4)
+    assert buffer._normalize_obs({"a": np.ones(1)}, None)["a"][0] == 1 and buffer._normalize_reward(np.ones(1), None)[0] == 1
+    assert buffer._maybe_cast_dtype(np.float64) == np.float32
+
+
+# GCSLReplayBuffer methods that must work, each with a check on a buffer holding two episodes (lengths 5 and 7)
+SUPPORTED = {
+    "__init__": check_init_and_size,
+    "size": check_init_and_size,
+    "add": lambda buffer: check_relabeling(buffer.sample(256), {0: 5, 1: 7}),
+    "sample": lambda buffer: check_relabeling(buffer.sample(256), {0: 5, 1: 7}),
+    "truncate_last_trajectory": lambda buffer: buffer.truncate_last_trajectory(),  # no running episode: no-op
+    "__getstate__": check_pickle_drops_env,
+    "__setstate__": check_pickle_drops_env,
+    "set_env": check_set_env,
+    "extend": check_extend,
+    "reset": check_reset,
+    "to_torch": check_static_helpers,
+    "swap_and_flatten": check_static_helpers,
+    "_normalize_obs": check_static_helpers,
+    "_normalize_reward": check_static_helpers,
+    "_maybe_cast_dtype": check_static_helpers,
+}
+
+
+def test_every_inherited_method_is_supported_or_refused():
+    # A method that a new SB3 version adds to HerReplayBuffer or its bases fails here until it is sorted in
+    assert inherited_methods() == set(SUPPORTED) | set(UNSUPPORTED)
+    assert not set(SUPPORTED) & set(UNSUPPORTED)
+
+
+@pytest.mark.parametrize("name", sorted(SUPPORTED))
+def test_supported_method_works(name):
+    SUPPORTED[name](filled_buffer())
+
+
+@pytest.mark.parametrize("name", sorted(UNSUPPORTED))
+def test_unsupported_method_says_why(name):
+    with pytest.raises(NotImplementedError, match=rf"GCSLReplayBuffer.{name} is not supported: .*does not store|stores no"):
+        getattr(filled_buffer(), name)(*UNSUPPORTED[name])
+
+
+def test_is_a_her_replay_buffer_without_its_arrays():
+    buffer = filled_buffer()
+    assert isinstance(buffer, HerReplayBuffer)
+    assert not any(hasattr(buffer, name) for name in ("next_observations", "rewards", "dones", "infos", "ep_start"))
