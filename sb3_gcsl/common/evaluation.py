@@ -6,6 +6,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
+from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, sync_envs_normalization
 
 
@@ -32,10 +33,13 @@ def evaluate_goal_policy(
     """
     Run ``n_eval_episodes`` episodes and measure the final distance to the goal and the success rate.
 
-    Like SB3's ``evaluate_policy``, episodes are spread evenly over the envs of a VecEnv (so that short
-    episodes do not dominate) and ``model.predict`` gets the recurrent ``state`` and ``episode_start``
-    (a horizon-conditioned GCSL policy counts the steps taken in ``state``). The last step's observation
-    is read from ``info["terminal_observation"]``, as VecEnvs reset finished envs automatically.
+    The episodes run in SB3's ``evaluate_policy``, whose ``callback`` (called for every env after every step, as
+    for SB3's ``EvalCallback``) reads the final distance and success of each finished episode. So, as there,
+    episodes are spread evenly over the envs of a VecEnv (so that short episodes do not dominate),
+    ``model.predict`` gets the recurrent ``state`` and ``episode_start`` back (a horizon-conditioned GCSL policy
+    counts the steps taken in ``state``), and an episode ends where a ``Monitor`` says so, if the env has one. The
+    last step's observation is read from ``info["terminal_observation"]``, as VecEnvs reset finished envs
+    automatically.
 
     :param model: anything with SB3's ``predict(obs, state, episode_start, deterministic)``
     :param env: a goal env (Dict observation with ``achieved_goal`` and ``desired_goal``) or a VecEnv of them
@@ -48,51 +52,42 @@ def evaluate_goal_policy(
     """
     if n_eval_episodes < 1:
         raise ValueError(f"n_eval_episodes must be at least 1, got {n_eval_episodes}")
-    if not isinstance(env, VecEnv):
-        env = DummyVecEnv([lambda: env])  # type: ignore[list-item, return-value]
-    n_envs = env.num_envs
-    episode_counts = np.zeros(n_envs, dtype=int)
-    episode_count_targets = np.array([(n_eval_episodes + i) // n_envs for i in range(n_envs)], dtype=int)
-    current_lengths = np.zeros(n_envs, dtype=int)
     distances: list[float] = []
     successes: list[bool] = []
-    lengths: list[int] = []
 
-    observations = env.reset()
-    states = None
-    episode_starts = np.ones(n_envs, dtype=bool)
-    while (episode_counts < episode_count_targets).any():
-        actions, states = model.predict(observations, state=states, episode_start=episode_starts, deterministic=deterministic)
-        observations, _, dones, infos = env.step(actions)
-        current_lengths += 1
-        for i in range(n_envs):
-            if episode_counts[i] >= episode_count_targets[i]:
-                continue
-            episode_starts[i] = dones[i]
-            if not dones[i]:
-                continue
-            distance = final_distance(infos[i], infos[i]["terminal_observation"])
-            if distance_threshold is not None:
-                success = distance < distance_threshold
-            elif "is_success" in infos[i]:
-                success = bool(infos[i]["is_success"])
-            else:
-                raise ValueError(
-                    "The env reports no info['is_success']: pass distance_threshold, or wrap the env "
-                    "(sb3_gcsl.envs.wrappers.make_goal_env)"
-                )
-            distances.append(distance)
-            successes.append(success)
-            lengths.append(int(current_lengths[i]))
-            current_lengths[i] = 0
-            episode_counts[i] += 1
+    def record_episode_end(locals_: dict[str, Any], _globals: dict[str, Any]) -> None:
+        info = locals_["info"]
+        # evaluate_policy counts an episode where it ends, or where its Monitor reports it (Atari-style life losses)
+        if not locals_["done"] or (locals_["is_monitor_wrapped"] and "episode" not in info):
+            return
+        distance = final_distance(info, info["terminal_observation"])
+        if distance_threshold is not None:
+            success = distance < distance_threshold
+        elif "is_success" in info:
+            success = bool(info["is_success"])
+        else:
+            raise ValueError(
+                "The env reports no info['is_success']: pass distance_threshold, or wrap the env "
+                "(sb3_gcsl.envs.wrappers.make_goal_env)"
+            )
+        distances.append(distance)
+        successes.append(success)
 
+    _, lengths = evaluate_policy(
+        model,
+        env,
+        n_eval_episodes=n_eval_episodes,
+        deterministic=deterministic,
+        callback=record_episode_end,
+        return_episode_rewards=True,
+        warn=False,
+    )
     return {
         "success_rate": float(np.mean(successes)),
         "final_distance": float(np.mean(distances)),
         "successes": np.array(successes),
         "final_distances": np.array(distances),
-        "episode_lengths": np.array(lengths),
+        "episode_lengths": np.array(lengths, dtype=int),
     }
 
 
