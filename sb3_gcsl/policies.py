@@ -86,9 +86,6 @@ class GCSLPolicy(BasePolicy):
         self.horizon_conditioned = horizon_conditioned
         self.max_horizon = max_horizon
         self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
-        # Exploration of stochastic actions (set by GCSL from its own arguments): pi^alpha, then epsilon-uniform
-        self.exploration_alpha = 1.0
-        self.exploration_epsilon = 0.0
 
         self.features_extractor = self.make_features_extractor()
         input_dim = self.features_extractor.features_dim + int(horizon_conditioned)
@@ -136,18 +133,27 @@ class GCSLPolicy(BasePolicy):
         horizons = th.full((batch_size,), float(self.max_horizon or 1), device=self.device)
         return self.act(observation, horizons, deterministic)
 
-    def act(self, obs: PyTorchObs, horizons: th.Tensor | None, deterministic: bool) -> th.Tensor:
+    def act(
+        self,
+        obs: PyTorchObs,
+        horizons: th.Tensor | None,
+        deterministic: bool,
+        exploration_alpha: float = 1.0,
+        exploration_epsilon: float = 0.0,
+    ) -> th.Tensor:
         """
         :param obs: observation dict
         :param horizons: remaining horizons (ignored unless ``horizon_conditioned``)
-        :param deterministic: take the most likely bin instead of sampling from the exploratory policy
+        :param deterministic: take the most likely bin instead of sampling
+        :param exploration_alpha: sample from pi_explore proportional to pi^alpha (1: pi itself; ``inf``: most likely bin)
+        :param exploration_epsilon: probability of a uniformly random action instead
         :return: actions in the policy's action space (scaled to [-1, 1] for Box), shape (batch, *action_shape)
         """
         logits = self(obs, horizons)
         if deterministic:
             labels = self.discretizer.mode(logits)
         else:
-            labels = self.discretizer.sample(logits, self.exploration_alpha, self.exploration_epsilon)
+            labels = self.discretizer.sample(logits, exploration_alpha, exploration_epsilon)
         return self.discretizer.labels_to_actions(labels)
 
     def remaining_horizons(self, steps_taken: np.ndarray) -> th.Tensor:

@@ -105,7 +105,7 @@ def test_unsupported_action_space():
         (dict(exploration_epsilon=1.5), ValueError, r"exploration_epsilon must be a probability in \[0, 1\]"),
         (dict(exploration_epsilon=-0.1), ValueError, r"exploration_epsilon must be a probability in \[0, 1\]"),
         (dict(exploration_epsilon="0.1"), TypeError, "exploration_epsilon must be a number"),
-        (dict(exploration_alpha=-1.0), ValueError, "exploration_alpha must be a finite number >= 0"),
+        (dict(exploration_alpha=-1.0), ValueError, "exploration_alpha must be a number >= 0"),
         (dict(train_freq=0), ValueError, "must collect at least one step or episode"),
         (dict(train_freq=(0, "episode")), ValueError, "must collect at least one step or episode"),
         (dict(replay_buffer_class=ReplayBuffer), TypeError, "replay_buffer_class must be GCSLReplayBuffer"),

@@ -29,7 +29,6 @@ def test_identical_predictions_and_settings(tmp_path, env_id):
         assert np.array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
     policy = loaded.policy
     assert (loaded.exploration_alpha, loaded.exploration_epsilon) == (0.5, 0.1)
-    assert (policy.exploration_alpha, policy.exploration_epsilon) == (0.5, 0.1)
     assert loaded.replay_buffer.max_relabel_horizon == 7
     assert policy.net_arch == [32, 16] and policy.horizon_conditioned and policy.max_horizon == 20
     if env_id == "PointGoal-v0":
@@ -64,3 +63,23 @@ def test_replay_buffer_round_trip(tmp_path):
     assert loaded.steps_to_end[120:130, 0].tolist() == list(range(10, 0, -1))
     fresh.learn(40)
     assert fresh.replay_buffer.pos == 130 + 40
+
+
+@pytest.mark.parametrize("infinite_alpha_first", [False, True])
+def test_exploration_settings_are_live(tmp_path, infinite_alpha_first):
+    """The model owns its exploration settings: changing them after construction or load takes effect at once."""
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **SMALL).learn(100)
+    model.save(tmp_path / "model")
+    model = GCSL.load(tmp_path / "model", env=gym.make("PointGoal-v0"))
+    model.random_exploration_steps = 0
+
+    def collected_actions(alpha: float) -> np.ndarray:
+        model.exploration_alpha = alpha
+        model.learn(60, reset_num_timesteps=False)
+        return model.replay_buffer.actions[model.replay_buffer.pos - 60 : model.replay_buffer.pos, 0]
+
+    greedy_then_uniform = [float("inf"), 0.0] if infinite_alpha_first else [0.0, float("inf")]
+    actions = dict(zip(greedy_then_uniform, map(collected_actions, greedy_then_uniform), strict=True))
+    # alpha = 0 is uniform over the 9 bins; alpha = inf is the argmax, which a 100-step policy repeats a lot
+    assert len(np.unique(actions[0.0], axis=0)) >= 7
+    assert len(np.unique(actions[float("inf")], axis=0)) < len(np.unique(actions[0.0], axis=0))

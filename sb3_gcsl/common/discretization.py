@@ -137,15 +137,17 @@ class ActionDiscretizer:
         probability ``epsilon`` a sample is replaced by a uniformly random action.
 
         :param logits: tensor of shape (batch, n_logits)
-        :param alpha: exponent applied to the policy's probabilities (alpha < 1 flattens them: more exploration)
+        :param alpha: exponent applied to the policy's probabilities (alpha < 1 flattens them: more exploration;
+            ``inf`` is the limit, the most likely label, as the authors' code collects data)
         :param epsilon: probability of a uniformly random action
         :return: label vectors, shape (batch, n_dims)
         """
-        logits = logits * alpha
-        if self.joint:
-            labels = self._from_joint(_sample_categorical(logits))
+        if alpha == float("inf"):
+            labels = self.mode(logits)
+        elif self.joint:
+            labels = self._from_joint(_sample_categorical(logits * alpha))
         else:
-            labels = th.stack([_sample_categorical(chunk) for chunk in self._split(logits)], dim=1)
+            labels = th.stack([_sample_categorical(chunk * alpha) for chunk in self._split(logits)], dim=1)
         if epsilon > 0.0:
             uniform = th.rand(labels.shape[0], device=labels.device) < epsilon
             labels = th.where(uniform.unsqueeze(1), self.sample_uniform(labels.shape[0], labels.device), labels)

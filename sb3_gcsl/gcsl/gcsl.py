@@ -48,8 +48,9 @@ class GCSL(OffPolicyAlgorithm):
     :param gradient_steps: gradient steps per training block; -1 means as many as env steps collected
     :param random_exploration_steps: number of first env steps taken with uniformly random (discretized) actions
         (actions are also random before ``learning_starts``)
-    :param exploration_alpha: stochastic actions are drawn from pi_explore proportional to pi^alpha (paper, A.1);
-        alpha < 1 explores more, 0 is uniform
+    :param exploration_alpha: after the random phase, actions are drawn from pi_explore proportional to pi^alpha
+        (paper, A.1); alpha < 1 explores more, 0 is uniform, ``float("inf")`` takes the most likely action (the
+        authors' code collects this way). Read at every step: changing it on the model takes effect at once
     :param exploration_epsilon: probability of replacing a stochastic action by a uniformly random one
     :param replay_buffer_class: ``GCSLReplayBuffer`` or a subclass
     :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``)
@@ -180,8 +181,6 @@ class GCSL(OffPolicyAlgorithm):
                 **self.replay_buffer_kwargs,
             )
         super()._setup_model()
-        self.policy.exploration_alpha = self.exploration_alpha
-        self.policy.exploration_epsilon = self.exploration_epsilon
 
     def _setup_learn(
         self,
@@ -227,7 +226,11 @@ class GCSL(OffPolicyAlgorithm):
             obs_tensor = {key: th.as_tensor(value, device=self.device) for key, value in self._last_obs.items()}
             horizons = self.policy.remaining_horizons(self._episode_steps) if self.policy.horizon_conditioned else None
             with th.no_grad():
-                buffer_actions = self.policy.act(obs_tensor, horizons, deterministic=False).cpu().numpy()
+                buffer_actions = (
+                    self.policy.act(obs_tensor, horizons, False, self.exploration_alpha, self.exploration_epsilon)
+                    .cpu()
+                    .numpy()
+                )
         return self.policy.to_env_actions(buffer_actions), buffer_actions
 
     def _store_transition(
@@ -469,8 +472,11 @@ def _check_hyperparameters(
     for name, value in (("exploration_alpha", exploration_alpha), ("exploration_epsilon", exploration_epsilon)):
         if not isinstance(value, (int, float, np.number)) or isinstance(value, bool):
             raise TypeError(f"{name} must be a number, got {value!r}.")
-    if not 0.0 <= exploration_alpha < np.inf:
-        raise ValueError(f"exploration_alpha must be a finite number >= 0 (1: sample pi itself), got {exploration_alpha!r}.")
+    if not exploration_alpha >= 0.0:  # also rejects NaN
+        raise ValueError(
+            f"exploration_alpha must be a number >= 0 (1: sample pi itself, inf: its most likely action), "
+            f"got {exploration_alpha!r}."
+        )
     if not 0.0 <= exploration_epsilon <= 1.0:
         raise ValueError(f"exploration_epsilon must be a probability in [0, 1], got {exploration_epsilon!r}.")
     if replay_buffer_class is not None and not (
