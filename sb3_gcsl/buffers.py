@@ -13,6 +13,9 @@ from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
 from sb3_gcsl.common.spaces import check_goal_observation_space
 
+# GCSLReplayBuffer's arrays besides ``observations`` with one row per transition slot: (buffer_size, n_envs, ...)
+_TRANSITION_ARRAYS = ("actions", "next_achieved_goals", "steps_to_end")
+
 
 class GCSLReplayBufferSamples(NamedTuple):
     """
@@ -232,6 +235,39 @@ class GCSLReplayBuffer(HerReplayBuffer):
             warnings.warn(f"The running trajectory of env(s) {running.tolist()} in the replay buffer was ended early.")
         for env_idx in running:
             self._end_episode(int(env_idx))
+
+    def __getstate__(self) -> dict[str, Any]:
+        """
+        State for pickling (``save_replay_buffer``): without the env, as ``HerReplayBuffer`` (an env need not be
+        picklable), and with only the filled rows of the per-transition arrays, so that a file holds the stored
+        transitions rather than the preallocated ``buffer_size`` rows. Once the buffer is full every row is filled.
+        """
+        state = super().__getstate__()
+        if not self.full:
+            state["observations"] = {key: values[: self.pos] for key, values in self.observations.items()}
+            for name in _TRANSITION_ARRAYS:
+                state[name] = state[name][: self.pos]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """
+        Restore a pickled buffer: the env is None (``GCSL.load_replay_buffer`` sets it), and the per-transition
+        arrays get their ``buffer_size`` rows again (zeros after the saved ones), ready for ``add``.
+
+        :param state: the state written by ``__getstate__``
+        """
+        super().__setstate__(state)
+
+        def full_size(values: np.ndarray) -> np.ndarray:
+            if len(values) == self.buffer_size:
+                return values
+            grown = np.zeros((self.buffer_size, *values.shape[1:]), dtype=values.dtype)
+            grown[: len(values)] = values
+            return grown
+
+        self.observations = {key: full_size(values) for key, values in self.observations.items()}
+        for name in _TRANSITION_ARRAYS:
+            setattr(self, name, full_size(getattr(self, name)))
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> GCSLReplayBufferSamples:  # type: ignore[override]
         """

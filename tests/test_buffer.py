@@ -306,3 +306,56 @@ def test_is_a_her_replay_buffer_without_its_arrays():
     buffer = filled_buffer()
     assert isinstance(buffer, HerReplayBuffer)
     assert not any(hasattr(buffer, name) for name in ("next_observations", "rewards", "dones", "infos", "ep_start"))
+
+
+def assert_buffers_equal(loaded: GCSLReplayBuffer, buffer: GCSLReplayBuffer) -> None:
+    assert (loaded.pos, loaded.full, loaded.buffer_size, loaded._longest_episode) == (
+        buffer.pos, buffer.full, buffer.buffer_size, buffer._longest_episode
+    )  # fmt: skip
+    assert loaded.observations.keys() == buffer.observations.keys()
+    for key in buffer.observations:
+        np.testing.assert_array_equal(loaded.observations[key], buffer.observations[key], strict=True)
+    for name in ("actions", "next_achieved_goals", "steps_to_end", "_running_lengths"):
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(buffer, name), strict=True)
+
+
+def test_pickle_holds_only_the_filled_rows(tmp_path):
+    buffer = make_buffer(buffer_size=100_000)
+    add_episodes(buffer, [[30, 30, 30, 10]], finish=False)  # 100 transitions, the last episode still running
+    path = tmp_path / "buffer.pkl"
+    path.write_bytes(pickle.dumps(buffer))
+    # 2 + 2 float32 observation, 1 float32 action, 2 float32 next goal, 1 int32: 32 bytes per transition
+    # (the preallocated 100,000 rows would be 3.2 MB)
+    assert path.stat().st_size < 100 * 32 + 4_000
+    loaded = pickle.loads(path.read_bytes())
+    assert_buffers_equal(loaded, buffer)  # full-size arrays again, zeros after the saved rows
+    check_relabeling(loaded.sample(512), {0: 30, 1: 30, 2: 30})
+    # and it goes on storing where it stopped
+    add_episodes(loaded, [[5]], first_id=9)
+    assert loaded.size() == 105 and loaded.steps_to_end[100:105, 0].tolist() == [5, 4, 3, 2, 1]
+
+
+@pytest.mark.parametrize("lengths", [[], [[30, 30, 30, 30]]], ids=["empty", "wrapped"])
+def test_pickle_of_an_empty_or_full_buffer(lengths):
+    buffer = make_buffer(buffer_size=100)
+    if lengths:
+        add_episodes(buffer, lengths)  # 120 transitions in 100 rows: full, pos 20
+        assert buffer.full and buffer.pos == 20
+    loaded = pickle.loads(pickle.dumps(buffer))
+    assert_buffers_equal(loaded, buffer)
+    if lengths:
+        check_relabeling(loaded.sample(512), {0: 30, 1: 30, 2: 30, 3: 30})  # the tail of episode 0 survives
+
+
+def test_save_replay_buffer_file_size(tmp_path):
+    from sb3_gcsl import GCSL
+
+    # The default buffer preallocates 1e6 transitions (28 MB for PointGoal-v0); the file holds the 100 stored ones
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", learning_starts=100, policy_kwargs=dict(net_arch=[8])).learn(100)
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+    assert (tmp_path / "buffer.pkl").stat().st_size < 100 * 28 + 6_000
+    saved = model.replay_buffer
+    model.load_replay_buffer(tmp_path / "buffer.pkl")
+    assert model.replay_buffer is not saved and model.replay_buffer.actions.shape == saved.actions.shape
+    assert_buffers_equal(model.replay_buffer, saved)
+    model.learn(100, reset_num_timesteps=False)
