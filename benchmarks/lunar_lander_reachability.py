@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 import sb3_gcsl.envs  # noqa: F401  (registers the env ids)
-from sb3_gcsl.envs.lunar_lander import scripted_action
+from sb3_gcsl.envs.scripted import LunarLanderScriptedPolicy
 
 ENV_IDS = ("GoalLunarLander-v0", "GoalLunarLanderContinuous-v0")
 
@@ -26,12 +26,13 @@ def success_rate(env: gym.Env, policy: str, n_episodes: int, seed: int) -> float
     :return: the success rate
     """
     env.action_space.seed(seed)
+    scripted = LunarLanderScriptedPolicy(env.unwrapped.continuous)
     successes = []
     for episode in range(n_episodes):
         obs, info = env.reset(seed=seed + episode)
         done = False
         while not done:
-            action = env.action_space.sample() if policy == "random" else scripted_action(obs, env.unwrapped.continuous)
+            action = env.action_space.sample() if policy == "random" else scripted.predict(obs)[0]
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
         successes.append(info["is_success"])

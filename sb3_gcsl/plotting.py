@@ -1,23 +1,22 @@
-"""Trajectory plots in the style of the paper's Figure 8: the env's layout, (x, y) paths and goal stars."""
+"""Trajectory plots in the style of the paper's Figure 8: the env's layout, (x, y) paths and goal stars.
+
+Figures are drawn with matplotlib's object-oriented API straight into PNG files: importing this module neither
+chooses a backend nor opens a window.
+"""
 
 from typing import Any
 
 import gymnasium as gym
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import colormaps
+from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 
 def env_layout(env: gym.Env) -> dict[str, Any]:
     """
-    The geometry to draw under trajectories, in the coordinates of the goal.
-
-    Envs with a ``layout()`` method (``GoalLunarLanderEnv``) give it directly. For MuJoCo goal envs
-    (``MujocoGoalEnv``: four rooms, pusher) it is read from the model: the box geoms named ``wall*`` are
-    drawn as obstacles and the bounds of the plotted goal coordinates (``goal_dims``) as the goal region.
+    The geometry to draw under trajectories, in the coordinates of the goal: the env's ``layout()``
+    (every env of :mod:`sb3_gcsl.envs` has one), with empty lists for what it leaves out.
 
     :param env: a goal env (wrappers allowed; reset it first for envs whose layout is drawn at reset)
     :return: ``walls`` (line segments), ``boxes`` (filled obstacles) and ``regions`` (outlined goal regions)
@@ -25,32 +24,9 @@ def env_layout(env: gym.Env) -> dict[str, Any]:
         components plotted as x and y)
     """
     unwrapped = env.unwrapped
-    if hasattr(unwrapped, "layout"):
-        return {"walls": [], "boxes": [], "regions": [], **unwrapped.layout()}
-    if not hasattr(unwrapped, "model") or not hasattr(unwrapped, "goal_dims"):
-        raise ValueError(f"Cannot find the layout of {unwrapped}: it has neither layout() nor a MuJoCo model with goal_dims")
-    import mujoco
-
-    model = unwrapped.model
-    boxes = []
-    for geom_id in range(model.ngeom):
-        geom = model.geom(geom_id)
-        if geom.name.startswith("wall") and model.geom_type[geom_id] == mujoco.mjtGeom.mjGEOM_BOX:
-            (x, y), (half_x, half_y) = geom.pos[:2], geom.size[:2]
-            boxes.append((x - half_x, y - half_y, x + half_x, y + half_y))
-    xy_indices = tuple(range(unwrapped.observation_space["desired_goal"].shape[0]))[unwrapped.goal_dims][:2]
-    goal_space = unwrapped.observation_space["desired_goal"]
-    low, high = goal_space.low[list(xy_indices)], goal_space.high[list(xy_indices)]
-    corners = np.array([b[:2] for b in boxes] + [b[2:] for b in boxes] + [low, high])
-    margin = 0.05 * float(np.max(high - low))
-    return {
-        "walls": [],
-        "boxes": boxes,
-        "regions": [(low[0], low[1], high[0], high[1])],
-        "xlim": (corners[:, 0].min() - margin, corners[:, 0].max() + margin),
-        "ylim": (corners[:, 1].min() - margin, corners[:, 1].max() + margin),
-        "xy_indices": xy_indices,
-    }
+    if not hasattr(unwrapped, "layout"):
+        raise ValueError(f"Cannot plot {unwrapped}: it has no layout() method giving its walls and goal region")
+    return {"walls": [], "boxes": [], "regions": [], **unwrapped.layout()}
 
 
 def collect_trajectories(
@@ -113,7 +89,8 @@ def plot_trajectories(
     if isinstance(env_id_or_env, str):
         env.close()
 
-    figure, axes = plt.subplots(figsize=(5, 5))
+    figure = Figure(figsize=(5, 5))
+    axes = figure.subplots()
     for (x0, y0), (x1, y1) in layout["walls"]:
         axes.plot([x0, x1], [y0, y1], color="black", linewidth=2)
     for x_min, y_min, x_max, y_max in layout["boxes"]:
@@ -122,7 +99,7 @@ def plot_trajectories(
         axes.add_patch(
             Rectangle((x_min, y_min), x_max - x_min, y_max - y_min, fill=False, linestyle="--", edgecolor="tab:gray")
         )
-    colours = plt.get_cmap("tab10")
+    colours = colormaps["tab10"]
     for i, (trajectory, goal) in enumerate(zip(trajectories, goals, strict=True)):
         colour = colours(i % 10)
         axes.plot(trajectory[:, 0], trajectory[:, 1], color=colour, linewidth=1.5)
@@ -133,4 +110,3 @@ def plot_trajectories(
     axes.set_aspect("equal")
     axes.set_title(title)
     figure.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(figure)

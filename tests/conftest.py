@@ -1,5 +1,12 @@
+import ctypes.util
+import os
 import sys
 from pathlib import Path
+
+# MuJoCo picks its OpenGL backend when first imported: headless EGL for the render tests, where libEGL is installed
+# (with it missing, MUJOCO_GL=egl would make ``import mujoco`` fail) and no other backend was asked for
+if os.environ.get("PYOPENGL_PLATFORM", "egl").lower() == "egl" and ctypes.util.find_library("EGL") is not None:
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 import torch as th
 

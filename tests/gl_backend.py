@@ -2,8 +2,7 @@
 
 import os
 
-# Imported before mujoco, so that its default MUJOCO_GL applies (unless another module imported mujoco first).
-from sb3_gcsl.envs.mujoco_base import mujoco
+import mujoco  # with the MUJOCO_GL that conftest.py set
 
 
 def _offscreen_rendering_failure() -> str | None:

@@ -7,7 +7,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import sb3_gcsl.envs  # noqa: F401
-from sb3_gcsl.envs.lunar_lander import GOAL_STATE_INDICES, SUCCESS_THRESHOLD, GoalLunarLanderEnv, scripted_action
+from sb3_gcsl.envs.lunar_lander import GOAL_STATE_INDICES, SUCCESS_THRESHOLD, GoalLunarLanderEnv
+from sb3_gcsl.envs.scripted import LunarLanderScriptedPolicy
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 ENV_IDS = ["GoalLunarLander-v0", "GoalLunarLanderContinuous-v0"]
@@ -74,8 +75,9 @@ def test_compute_reward_vectorised_and_consistent():
     env = gym.make("GoalLunarLanderContinuous-v0")
     obs, _ = env.reset(seed=0)
     achieved, desired, rewards, successes = [], [], [], []
+    policy = LunarLanderScriptedPolicy(continuous=True)
     for _ in range(50):
-        obs, reward, _, _, info = env.step(scripted_action(obs, continuous=True))
+        obs, reward, _, _, info = env.step(policy.predict(obs)[0])
         achieved.append(obs["achieved_goal"])
         desired.append(obs["desired_goal"])
         rewards.append(reward)
@@ -94,11 +96,12 @@ def test_compute_reward_vectorised_and_consistent():
 def test_scripted_controller_reaches_goals(env_id, min_success):
     # Measured on 200 episodes: 0.35 (discrete), 0.52 (continuous); random actions: 0.04 and 0.015
     env = gym.make(env_id)
+    policy = LunarLanderScriptedPolicy(env.unwrapped.continuous)
     successes = []
     for seed in range(60):
         obs, _ = env.reset(seed=seed)
         for _ in range(50):
-            obs, _, _, _, info = env.step(scripted_action(obs, env.unwrapped.continuous))
+            obs, _, _, _, info = env.step(policy.predict(obs)[0])
         successes.append(info["is_success"])
     assert np.mean(successes) > min_success
 

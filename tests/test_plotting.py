@@ -3,18 +3,13 @@ import numpy as np
 import pytest
 
 import sb3_gcsl.envs  # noqa: F401
-from sb3_gcsl.envs.lunar_lander import scripted_action
+from sb3_gcsl.envs.scripted import LunarLanderScriptedPolicy
 from sb3_gcsl.plotting import collect_trajectories, env_layout, plot_trajectories
-
-
-class ScriptedLander:
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        return scripted_action(obs, continuous=False), state
 
 
 def test_collect_and_plot_lunar_lander(tmp_path):
     env = gym.make("GoalLunarLander-v0")
-    paths, goals = collect_trajectories(ScriptedLander(), env, n_episodes=3, seed=0)
+    paths, goals = collect_trajectories(LunarLanderScriptedPolicy(continuous=False), env, n_episodes=3, seed=0)
     assert len(paths) == 3 and all(path.shape == (51, 2) for path in paths) and goals.shape == (3, 2)
     plot_trajectories(env, paths, goals, str(tmp_path / "lander.png"))
     assert (tmp_path / "lander.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -64,7 +64,7 @@ def test_load_with_more_envs_trains_in_episode_length_blocks(tmp_path):
 
 def test_load_with_more_envs_keeps_an_explicit_train_freq(tmp_path):
     GCSL("MultiInputPolicy", "PointGoal-v0", train_freq=(1, "episode"), **SMALL).save(tmp_path / "episodic")
-    with pytest.raises(ValueError, match=r"one env only.*train_freq=None"):
+    with pytest.raises(ValueError, match=r"train_freq=\(1, 'episode'\) counts episodes.*one env only.*train_freq=None"):
         GCSL.load(tmp_path / "episodic", env=make_vec_env("PointGoal-v0", n_envs=2))
     model = GCSL.load(tmp_path / "episodic", env=make_vec_env("PointGoal-v0", n_envs=2), train_freq=None)
     assert (model.train_freq.frequency, model.train_freq.unit.value) == (20, "step")

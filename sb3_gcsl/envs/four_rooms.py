@@ -31,7 +31,7 @@ doorways included), by rejection sampling. Success: final distance to the goal <
 
 import numpy as np
 
-from sb3_gcsl.envs.mujoco_base import MujocoGoalEnv
+from sb3_gcsl.envs.mujoco_base import MujocoGoalEnv, wall_geoms_xml
 
 ARENA_HALF_SIZE = 0.6
 WALL_HALF_THICKNESS = 0.02
@@ -45,8 +45,8 @@ START_NOISE = 0.02
 MAX_STEP_DISPLACEMENT = 0.05
 
 
-def _wall_geoms() -> str:
-    """MJCF boxes of the outer walls and of the wall cross with its four doorways."""
+def wall_boxes() -> list[tuple[float, float, float, float]]:
+    """The outer walls and the wall cross with its four doorways, as ``(x, y, x half-size, y half-size)`` boxes."""
     outer = ARENA_HALF_SIZE + WALL_HALF_THICKNESS
     span = ARENA_HALF_SIZE + 2 * WALL_HALF_THICKNESS
     boxes = [
@@ -66,10 +66,11 @@ def _wall_geoms() -> str:
             (sign * inner_half, 0.0, inner_half, WALL_HALF_THICKNESS),
             (sign * outer_centre, 0.0, outer_half, WALL_HALF_THICKNESS),
         ]
-    return "\n".join(
-        f'    <geom class="wall" name="wall{i}" pos="{x:.4f} {y:.4f} 0" size="{sx:.4f} {sy:.4f} 0.05"/>'
-        for i, (x, y, sx, sy) in enumerate(boxes)
-    )
+    return boxes
+
+
+def _wall_geoms() -> str:
+    return wall_geoms_xml(wall_boxes(), z=0.0, half_height=0.05)
 
 
 FOUR_ROOMS_XML = f"""
@@ -170,3 +171,6 @@ class GoalFourRoomsEnv(MujocoGoalEnv):
 
     def _get_state(self) -> np.ndarray:
         return self.data.qpos.astype(np.float32)
+
+    def _wall_boxes(self) -> list[tuple[float, float, float, float]]:
+        return wall_boxes()

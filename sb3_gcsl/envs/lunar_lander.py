@@ -21,13 +21,14 @@ left the screen keeps flying. Hence the position and angle bounds of the observa
 gymnasium's finite bounds assume the episode ended before they were reached.
 """
 
-import math
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.box2d.lunar_lander import FPS, LEG_DOWN, SCALE, VIEWPORT_H, VIEWPORT_W, LunarLander
+
+from sb3_gcsl.envs.goal_env import GoalEnvMixin
 
 # Components of the 8-D state that form the goal: x, y, angle, left leg contact, right leg contact
 GOAL_STATE_INDICES = (0, 1, 4, 6, 7)
@@ -42,30 +43,14 @@ HOVER_MAX_HEIGHT = 1.0
 GOAL_MARKER_RADIUS_PX = 6
 
 
-def goal_distance(achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
-    """
-    Euclidean distance on the (x, y) part of the goals, for single goals or (N, 5) batches.
-
-    :param achieved_goal: achieved goal(s), last axis of size 5
-    :param desired_goal: desired goal(s), last axis of size 5
-    :return: distance(s), of shape ``achieved_goal.shape[:-1]``
-    """
-    achieved_goal, desired_goal = np.asarray(achieved_goal), np.asarray(desired_goal)
-    if achieved_goal.shape[-1] != len(GOAL_STATE_INDICES) or desired_goal.shape[-1] != len(GOAL_STATE_INDICES):
-        raise ValueError(
-            f"Lunar Lander goals have {len(GOAL_STATE_INDICES)} components, got shapes {achieved_goal.shape} "
-            f"and {desired_goal.shape}"
-        )
-    return np.linalg.norm(achieved_goal[..., :2] - desired_goal[..., :2], axis=-1)
-
-
-class GoalLunarLanderEnv(gym.Env):
+class GoalLunarLanderEnv(GoalEnvMixin, gym.Env):
     """
     Lunar Lander with goals: reach the goal's (x, y) at the last step of a fixed-length episode.
 
     Observations are ``{"observation": 8-D state, "achieved_goal": 5-D, "desired_goal": 5-D}`` (float32)
-    and the reward is sparse: 0 within ``distance_threshold`` of the goal, -1 elsewhere. ``info`` holds
-    ``"is_success"`` and ``"distance"`` after every reset and step.
+    and the reward is sparse: 0 within ``distance_threshold`` of the goal on (x, y), -1 elsewhere. ``info`` holds
+    ``"is_success"`` and ``"distance"`` after every reset and step (all three from
+    :class:`~sb3_gcsl.envs.goal_env.GoalEnvMixin`, the distance on ``goal_dims`` = (x, y)).
 
     :param continuous: ``Box(2)`` engine throttles instead of ``Discrete(4)`` engine choices
     :param render_mode: ``None`` or ``"rgb_array"`` (the goal is drawn as a red disc)
@@ -82,15 +67,13 @@ class GoalLunarLanderEnv(gym.Env):
         frame_skip: int = 2,
         distance_threshold: float = SUCCESS_THRESHOLD,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        # The distance is measured on the goal's (x, y)
+        self._init_goal_task(distance_threshold, slice(0, 2), render_mode)
         if frame_skip < 1:
             raise ValueError(f"frame_skip must be at least 1, got {frame_skip}")
         self.lander_env = LunarLander(render_mode=render_mode, continuous=continuous)
-        self.render_mode = render_mode
         self.continuous = continuous
         self.frame_skip = frame_skip
-        self.distance_threshold = distance_threshold
         self.action_space = self.lander_env.action_space
 
         low, high = self.lander_env.observation_space.low.copy(), self.lander_env.observation_space.high.copy()
@@ -133,19 +116,7 @@ class GoalLunarLanderEnv(gym.Env):
         }
 
     def _get_info(self) -> dict[str, Any]:
-        distance = float(goal_distance(self._state[list(GOAL_STATE_INDICES)], self._goal))
-        return {"is_success": distance < self.distance_threshold, "distance": distance}
-
-    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any) -> np.ndarray:
-        """
-        Sparse reward: 0 within ``distance_threshold`` of the goal on (x, y), -1 elsewhere (vectorised, as HER needs).
-
-        :param achieved_goal: achieved goal(s), shape (5,) or (N, 5)
-        :param desired_goal: desired goal(s), same shape
-        :param info: unused, part of the goal env interface
-        :return: reward(s), float32 of shape ``achieved_goal.shape[:-1]``
-        """
-        return (goal_distance(achieved_goal, desired_goal) < self.distance_threshold).astype(np.float32) - 1.0
+        return self._goal_info(self._state[list(GOAL_STATE_INDICES)], self._goal)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict]:
         super().reset(seed=seed)
@@ -159,9 +130,8 @@ class GoalLunarLanderEnv(gym.Env):
         for _ in range(self.frame_skip):
             # The inner env's termination is ignored: see the module docstring
             self._state, *_ = self.lander_env.step(action)
-        obs, info = self._get_obs(), self._get_info()
-        reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))
-        return obs, reward, False, False, info
+        obs = self._get_obs()
+        return obs, self._reward(obs), False, False, self._get_info()
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -213,58 +183,3 @@ class GoalLunarLanderEnv(gym.Env):
 
     def close(self) -> None:
         self.lander_env.close()
-
-
-# Scripted controller: state units to metres, m/s and rad/s (inverse of gymnasium's state normalisation)
-_POSITION_SCALE = np.array([VIEWPORT_W / SCALE / 2, VIEWPORT_H / SCALE / 2])
-_VELOCITY_SCALE = FPS / _POSITION_SCALE
-_ANGULAR_VELOCITY_SCALE = FPS / 20.0
-_GRAVITY = 10.0
-# Acceleration of the main engine at full power, measured (about 2.2 g)
-_MAIN_ENGINE_ACCELERATION = 22.0
-# PD gains (per second squared and per second), tuned by random search on the success rate
-_POSITION_GAINS = np.array([5.0, 6.0])
-_VELOCITY_GAINS = np.array([4.5, 5.0])
-_ANGLE_GAIN, _ANGULAR_VELOCITY_GAIN = 7.0, 1.2
-_MAX_TILT = 0.4
-# Landing goals aim this far (m) below the ground so that the lander does not hover just above it
-_LANDING_SINK = 1.3
-# Discrete actions: the side engines fire when the torque command exceeds this, the main engine above this
-# fraction of full thrust
-_SIDE_ENGINE_THRESHOLD, _MAIN_ENGINE_THRESHOLD = 0.7, 0.4
-
-
-def scripted_action(obs: dict[str, np.ndarray], continuous: bool) -> int | np.ndarray:
-    """
-    A PD controller towards the goal's (x, y): a reference for what is reachable in the horizon, for tests
-    and benchmarks.
-
-    The desired acceleration (PD on position, plus gravity) sets the tilt (the main engine pushes along the
-    lander's axis) and the main engine's thrust; a PD on the angle fires the side engines. For landing goals
-    the engines stop once a leg touches the ground.
-
-    :param obs: a ``GoalLunarLanderEnv`` observation
-    :param continuous: whether the env has ``Box(2)`` actions
-    :return: the action
-    """
-    state, goal = obs["observation"], obs["desired_goal"]
-    position, velocity = state[:2] * _POSITION_SCALE, state[2:4] * _VELOCITY_SCALE
-    angle, angular_velocity = state[4], state[5] * _ANGULAR_VELOCITY_SCALE
-    target = goal[:2] * _POSITION_SCALE
-    if goal[3] > 0.5:
-        if state[6] > 0.5 or state[7] > 0.5:
-            return np.array([-1.0, 0.0], dtype=np.float32) if continuous else 0
-        target[1] -= _LANDING_SINK
-    acceleration = _POSITION_GAINS * (target - position) - _VELOCITY_GAINS * velocity + np.array([0.0, _GRAVITY])
-    # A positive angle tilts the main engine's push towards -x
-    target_angle = np.clip(math.atan2(-acceleration[0], max(acceleration[1], 1.0)), -_MAX_TILT, _MAX_TILT)
-    torque = _ANGLE_GAIN * (target_angle - angle) - _ANGULAR_VELOCITY_GAIN * angular_velocity
-    thrust = acceleration[1] / max(math.cos(angle), 0.5) / _MAIN_ENGINE_ACCELERATION
-    if continuous:
-        # Main engine: off below 0, 50% to 100% power from 0 to 1; side engines: below -0.5 the left one,
-        # which turns the lander towards positive angles
-        main = -1.0 if thrust < 0.25 else float(np.clip(2.0 * thrust - 1.0, 0.01, 1.0))
-        return np.array([main, -np.clip(torque, -1.0, 1.0)], dtype=np.float32)
-    if abs(torque) > max(_SIDE_ENGINE_THRESHOLD, thrust):
-        return 1 if torque > 0 else 3
-    return 2 if thrust > _MAIN_ENGINE_THRESHOLD else 0

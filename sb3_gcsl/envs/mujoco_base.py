@@ -9,45 +9,49 @@ Both tasks follow the same goal-env contract (the one SB3's ``HerReplayBuffer`` 
 - episodes never terminate: the paper scores the distance at the *last* step of a fixed horizon
   (``TimeLimit`` from the registration truncates at 50 steps).
 
-Rendering (``render_mode="rgb_array"``) uses MuJoCo's offscreen renderer, which needs an OpenGL backend.
-On Linux this module defaults ``MUJOCO_GL`` to ``egl`` (headless; Mesa's software rasteriser or a GPU driver)
-when the user has not set it, ``mujoco`` is not imported yet and libEGL is installed; mujoco reads the
-variable when it is first imported, so to use another backend (``osmesa``, ``glfw``) set ``MUJOCO_GL``
-before importing this package. On Debian/Ubuntu, EGL with Mesa's software renderer comes from
+Rendering (``render_mode="rgb_array"``) uses MuJoCo's offscreen renderer, which needs an OpenGL backend. mujoco
+picks it from the ``MUJOCO_GL`` environment variable when it is first imported, and this package leaves the choice to
+you: without a display (a server, CI), set ``MUJOCO_GL=egl`` (headless: a GPU driver or Mesa's software rasteriser)
+or ``osmesa`` in the shell, or in Python before anything imports mujoco (``os.environ.setdefault("MUJOCO_GL",
+"egl")``). On Debian/Ubuntu, EGL with Mesa's software renderer comes from
 ``apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0``. Without a working backend everything but
-``render()`` still works. Call ``env.close()`` when done rendering: it frees the GL context.
+``render()`` still works, and ``render()`` raises a ``RuntimeError`` saying this. Call ``env.close()`` when done
+rendering: it frees the GL context.
 """
 
-import ctypes.util
 import os
-import sys
 from typing import Any, ClassVar
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 from gymnasium import spaces
 
-if (
-    sys.platform.startswith("linux")
-    and "MUJOCO_GL" not in os.environ
-    and "mujoco" not in sys.modules
-    # mujoco's EGL backend requires PYOPENGL_PLATFORM unset or "egl", and libEGL: with either missing,
-    # MUJOCO_GL=egl would make ``import mujoco`` itself fail, so the GLFW default is kept then.
-    and os.environ.get("PYOPENGL_PLATFORM", "egl").lower() == "egl"
-    and ctypes.util.find_library("EGL") is not None
-):
-    # Offscreen rendering only: EGL works without a display server (the GLFW default needs one).
-    os.environ["MUJOCO_GL"] = "egl"
-
-import mujoco  # after MUJOCO_GL is set: mujoco reads it at import
+from sb3_gcsl.envs.goal_env import GoalEnvMixin
 
 
-class MujocoGoalEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
+def wall_geoms_xml(boxes: list[tuple[float, float, float, float]], z: float, half_height: float) -> str:
+    """
+    MJCF box geoms (class ``wall``, named ``wall0``, ``wall1``, ...) for walls seen from above.
+
+    :param boxes: ``(x centre, y centre, x half-size, y half-size)`` of each wall
+    :param z: height of the walls' centres
+    :param half_height: half of the walls' height
+    :return: one ``<geom>`` line per wall
+    """
+    return "\n".join(
+        f'    <geom class="wall" name="wall{i}" pos="{x:.4f} {y:.4f} {z}" size="{sx:.4f} {sy:.4f} {half_height}"/>'
+        for i, (x, y, sx, sy) in enumerate(boxes)
+    )
+
+
+class MujocoGoalEnv(GoalEnvMixin, gym.Env[dict[str, np.ndarray], np.ndarray]):
     """
     Base class of a MuJoCo goal-reaching task with a sparse epsilon-ball reward.
 
-    Subclasses define the model, how an action drives it, the start state and the goal distribution
-    (``_apply_action``, ``_reset_state``, ``_sample_goal``, ``_get_state``); the state doubles as achieved goal.
+    Subclasses define the model, how an action drives it, the start state, the goal distribution and the walls
+    (``_apply_action``, ``_reset_state``, ``_sample_goal``, ``_get_state``, ``_wall_boxes``); the state doubles as
+    achieved goal. Reward, ``is_success`` and ``distance`` come from :class:`~sb3_gcsl.envs.goal_env.GoalEnvMixin`.
 
     :param model_xml: MJCF model; it must contain a camera named ``"top"`` and a site named ``"goal"``
         (moved to the desired goal so that renders show it)
@@ -75,17 +79,11 @@ class MujocoGoalEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         width: int = 84,
         height: int = 84,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
-        if not distance_threshold > 0:
-            raise ValueError(f"distance_threshold must be positive, got {distance_threshold}")
+        self._init_goal_task(distance_threshold, goal_dims, render_mode)
         if width < 1 or height < 1:
             raise ValueError(f"width and height must be positive, got {width}x{height}")
-        self.render_mode = render_mode
         self.width = width
         self.height = height
-        self.distance_threshold = distance_threshold
-        self.goal_dims = goal_dims
         self.frame_skip = frame_skip
 
         self.model = mujoco.MjModel.from_xml_string(model_xml)
@@ -124,39 +122,36 @@ class MujocoGoalEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         """Current state (= achieved goal) as a new float32 array."""
         raise NotImplementedError
 
-    def compute_distance(self, achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
+    def _wall_boxes(self) -> list[tuple[float, float, float, float]]:
+        """The model's walls, seen from above, as ``(x centre, y centre, x half-size, y half-size)`` boxes."""
+        raise NotImplementedError
+
+    def layout(self) -> dict[str, Any]:
         """
-        Euclidean distance on the goal coordinates ``goal_dims``; vectorised over leading dimensions.
+        Geometry for plots (:mod:`sb3_gcsl.plotting`), in the coordinates of the goal.
 
-        :param achieved_goal: achieved goal(s), shape (..., goal size)
-        :param desired_goal: desired goal(s), same shape
-        :return: distance(s), shape (...)
+        :return: ``boxes`` (the walls as filled ``(x_min, y_min, x_max, y_max)`` boxes), ``regions`` (the bounds of
+            the plotted goal coordinates, as one such box), ``xlim`` and ``ylim``, and ``xy_indices`` (the goal
+            components plotted as x and y: the first two of ``goal_dims``)
         """
-        delta = np.asarray(achieved_goal)[..., self.goal_dims] - np.asarray(desired_goal)[..., self.goal_dims]
-        return np.linalg.norm(delta, axis=-1)
-
-    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any) -> np.ndarray:
-        """
-        Sparse epsilon-ball reward: 0 within ``distance_threshold`` of the goal, -1 elsewhere.
-
-        Vectorised like ``gymnasium_robotics`` goal envs: works on single goals and on (N, goal size) batches.
-
-        :param achieved_goal: achieved goal(s)
-        :param desired_goal: desired goal(s)
-        :param info: unused (kept for the goal-env signature)
-        :return: reward(s), float32, shape of the leading dimensions
-        """
-        return self._is_within_threshold(self.compute_distance(achieved_goal, desired_goal)).astype(np.float32) - 1.0
-
-    def _is_within_threshold(self, distance: np.ndarray) -> np.ndarray:
-        # The one success test: both the reward and info["is_success"] come from it.
-        return distance < self.distance_threshold
+        goal_space = self.observation_space["desired_goal"]
+        xy_indices = tuple(range(goal_space.shape[0]))[self.goal_dims][:2]
+        low, high = goal_space.low[list(xy_indices)], goal_space.high[list(xy_indices)]
+        boxes = [(x - half_x, y - half_y, x + half_x, y + half_y) for x, y, half_x, half_y in self._wall_boxes()]
+        corners = np.array([box[:2] for box in boxes] + [box[2:] for box in boxes] + [low, high])
+        margin = 0.05 * float(np.max(high - low))
+        return {
+            "boxes": boxes,
+            "regions": [(float(low[0]), float(low[1]), float(high[0]), float(high[1]))],
+            "xlim": (float(corners[:, 0].min()) - margin, float(corners[:, 0].max()) + margin),
+            "ylim": (float(corners[:, 1].min()) - margin, float(corners[:, 1].max()) + margin),
+            "xy_indices": xy_indices,
+        }
 
     def _get_obs_and_info(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         state = self._get_state()
         obs = {"observation": state, "achieved_goal": state.copy(), "desired_goal": self.goal.copy()}
-        distance = self.compute_distance(state, self.goal)
-        return obs, {"is_success": bool(self._is_within_threshold(distance)), "distance": float(distance)}
+        return obs, self._goal_info(state, self.goal)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -174,8 +169,7 @@ class MujocoGoalEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._apply_action(np.clip(action, -1.0, 1.0))
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         obs, info = self._get_obs_and_info()
-        reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))
-        return obs, reward, False, False, info
+        return obs, self._reward(obs), False, False, info
 
     def render(self) -> np.ndarray | None:
         """Top-down RGB frame (``height`` x ``width`` x 3, uint8) with the goal marker, or None without a render mode."""
@@ -183,7 +177,14 @@ class MujocoGoalEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to the constructor.")
             return None
         if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, height=self.height, width=self.width)
+            try:
+                self._renderer = mujoco.Renderer(self.model, height=self.height, width=self.width)
+            except mujoco.FatalError as error:
+                raise RuntimeError(
+                    f"MuJoCo could not create an OpenGL context with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} ({error}). "
+                    "Without a display, set MUJOCO_GL=egl (or osmesa) before mujoco is first imported; see "
+                    "sb3_gcsl.envs.mujoco_base."
+                ) from error
         self._renderer.update_scene(self.data, camera="top")
         return self._renderer.render()
 

@@ -32,7 +32,7 @@ radius for 1000 of 1000 sampled goals (entering it after at most 27 steps of 50)
 
 import numpy as np
 
-from sb3_gcsl.envs.mujoco_base import MujocoGoalEnv
+from sb3_gcsl.envs.mujoco_base import MujocoGoalEnv, wall_geoms_xml
 
 AREA_LOW = np.array([-0.2, 0.5])
 AREA_HIGH = np.array([0.2, 0.7])
@@ -48,8 +48,8 @@ PUCK_START = np.array([-0.13, 0.57])
 PUCK_START_NOISE = 0.01
 
 
-def _wall_geoms() -> str:
-    """MJCF boxes whose inner faces lie one puck radius outside the play area."""
+def wall_boxes() -> list[tuple[float, float, float, float]]:
+    """Walls whose inner faces lie one puck radius outside the play area, as ``(x, y, x half-size, y half-size)``."""
     half_thickness = 0.01
     centre = (AREA_LOW + AREA_HIGH) / 2
     half_inner = (AREA_HIGH - AREA_LOW) / 2 + PUCK_RADIUS
@@ -61,10 +61,11 @@ def _wall_geoms() -> str:
         (centre[0] - offset[0], centre[1], half_thickness, span[1]),
         (centre[0] + offset[0], centre[1], half_thickness, span[1]),
     ]
-    return "\n".join(
-        f'    <geom class="wall" name="wall{i}" pos="{x:.4f} {y:.4f} 0.03" size="{sx:.4f} {sy:.4f} 0.03"/>'
-        for i, (x, y, sx, sy) in enumerate(boxes)
-    )
+    return [(float(x), float(y), float(sx), float(sy)) for x, y, sx, sy in boxes]
+
+
+def _wall_geoms() -> str:
+    return wall_geoms_xml(wall_boxes(), z=0.03, half_height=0.03)
 
 
 # Collision bits: table and walls (1) touch the puck; the hand (2) touches only the puck (conaffinity 3).
@@ -158,3 +159,6 @@ class GoalPusherEnv(MujocoGoalEnv):
     def _get_state(self) -> np.ndarray:
         # qpos = (hand x, hand y, puck x, y, z, quaternion): the hand joints slide from the world origin.
         return self.data.qpos[:4].astype(np.float32)
+
+    def _wall_boxes(self) -> list[tuple[float, float, float, float]]:
+        return wall_boxes()

@@ -1,13 +1,16 @@
 """
-Scripted (hand-written) goal-reaching controllers for the MuJoCo goal environments.
+Scripted (hand-written) goal-reaching controllers for the paper's environments.
 
 They show that the goals of each task are reachable within the horizon (see the tests and
-``benchmarks/``), and can produce demonstrations (paper Section 5.4). Both are stateless feedback laws
+``benchmarks/``), and can produce demonstrations (paper Section 5.4). All are stateless feedback laws
 of the current observation and goal, with an SB3-style ``predict`` that accepts single or batched
 ``Dict`` observations, so ``stable_baselines3.common.evaluation.evaluate_policy`` can run them.
 """
 
+import math
+
 import numpy as np
+from gymnasium.envs.box2d.lunar_lander import FPS, SCALE, VIEWPORT_H, VIEWPORT_W
 
 from sb3_gcsl.envs import four_rooms, pusher
 
@@ -19,15 +22,15 @@ def _step_towards(position: np.ndarray, target: np.ndarray, max_step: float) -> 
 
 
 class ScriptedGoalPolicy:
-    """Base class: maps one (state, goal) pair to an action in [-1, 1]^d; ``predict`` handles batches."""
+    """Base class: maps one (state, goal) pair to an env action; ``predict`` handles batches."""
 
-    def act(self, state: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    def act(self, state: np.ndarray, goal: np.ndarray) -> np.ndarray | int:
         """
         Action for one state and desired goal.
 
         :param state: the ``observation`` entry, shape (state size,)
         :param goal: the ``desired_goal`` entry, shape (goal size,)
-        :return: action, float32, in [-1, 1]
+        :return: the env action (float32 in [-1, 1] for Box actions, an int for Discrete ones)
         """
         raise NotImplementedError
 
@@ -154,3 +157,60 @@ class PusherScriptedPolicy(ScriptedGoalPolicy):
                 angle = hand_angle + np.sign(turn) * self.max_turn
                 target = puck + radius * np.array([np.cos(angle), np.sin(angle)])
         return _step_towards(hand, target, pusher.ACTION_SCALE)
+
+
+class LunarLanderScriptedPolicy(ScriptedGoalPolicy):
+    """
+    A PD controller towards the goal's (x, y) for ``GoalLunarLander-v0`` / ``GoalLunarLanderContinuous-v0``: a
+    reference for what is reachable in the horizon.
+
+    The desired acceleration (PD on position, plus gravity) sets the tilt (the main engine pushes along the
+    lander's axis) and the main engine's thrust; a PD on the angle fires the side engines. For landing goals
+    the engines stop once a leg touches the ground.
+
+    :param continuous: whether the env has ``Box(2)`` actions (else ``Discrete(4)``)
+    """
+
+    # State units to metres, m/s and rad/s (inverse of gymnasium's state normalisation)
+    position_scale = np.array([VIEWPORT_W / SCALE / 2, VIEWPORT_H / SCALE / 2])
+    velocity_scale = FPS / position_scale
+    angular_velocity_scale = FPS / 20.0
+    gravity = 10.0
+    # Acceleration of the main engine at full power, measured (about 2.2 g)
+    main_engine_acceleration = 22.0
+    # PD gains (per second squared and per second), tuned by random search on the success rate
+    position_gains = np.array([5.0, 6.0])
+    velocity_gains = np.array([4.5, 5.0])
+    angle_gain, angular_velocity_gain = 7.0, 1.2
+    max_tilt = 0.4
+    # Landing goals aim this far (m) below the ground so that the lander does not hover just above it
+    landing_sink = 1.3
+    # Discrete actions: the side engines fire when the torque command exceeds this, the main engine above this
+    # fraction of full thrust
+    side_engine_threshold, main_engine_threshold = 0.7, 0.4
+
+    def __init__(self, continuous: bool) -> None:
+        self.continuous = continuous
+
+    def act(self, state: np.ndarray, goal: np.ndarray) -> np.ndarray | int:
+        position, velocity = state[:2] * self.position_scale, state[2:4] * self.velocity_scale
+        angle, angular_velocity = state[4], state[5] * self.angular_velocity_scale
+        target = goal[:2] * self.position_scale
+        if goal[3] > 0.5:
+            if state[6] > 0.5 or state[7] > 0.5:
+                return np.array([-1.0, 0.0], dtype=np.float32) if self.continuous else 0
+            target[1] -= self.landing_sink
+        acceleration = self.position_gains * (target - position) - self.velocity_gains * velocity
+        acceleration[1] += self.gravity
+        # A positive angle tilts the main engine's push towards -x
+        target_angle = np.clip(math.atan2(-acceleration[0], max(acceleration[1], 1.0)), -self.max_tilt, self.max_tilt)
+        torque = self.angle_gain * (target_angle - angle) - self.angular_velocity_gain * angular_velocity
+        thrust = acceleration[1] / max(math.cos(angle), 0.5) / self.main_engine_acceleration
+        if self.continuous:
+            # Main engine: off below 0, 50% to 100% power from 0 to 1; side engines: below -0.5 the left one,
+            # which turns the lander towards positive angles
+            main = -1.0 if thrust < 0.25 else float(np.clip(2.0 * thrust - 1.0, 0.01, 1.0))
+            return np.array([main, -np.clip(torque, -1.0, 1.0)], dtype=np.float32)
+        if abs(torque) > max(self.side_engine_threshold, thrust):
+            return 1 if torque > 0 else 3
+        return 2 if thrust > self.main_engine_threshold else 0

@@ -13,7 +13,7 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFrequencyUnit
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFreq, TrainFrequencyUnit
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer
@@ -154,14 +154,16 @@ class GCSL(OffPolicyAlgorithm):
 
     def _check_train_freq(self) -> None:
         freq = self.train_freq if isinstance(self.train_freq, tuple) else (self.train_freq, "step")
+        # A loaded model holds SB3's TrainFreq: show it as the tuple a user passes
+        shown = (freq[0], freq[1].value) if isinstance(self.train_freq, TrainFreq) else self.train_freq
         if not isinstance(freq[0], (int, np.integer)) or isinstance(freq[0], bool) or freq[0] < 1:
             raise ValueError(
-                f"train_freq={self.train_freq!r} must collect at least one step or episode between training blocks: "
+                f"train_freq={shown!r} must collect at least one step or episode between training blocks: "
                 "use None, an int n >= 1 (steps) or a tuple (n, 'step' | 'episode')."
             )
         if self.n_envs > 1 and str(getattr(freq[1], "value", freq[1])) == TrainFrequencyUnit.EPISODE.value:
             raise ValueError(
-                f"train_freq={self.train_freq!r} counts episodes, which SB3 supports with one env only, but the env has "
+                f"train_freq={shown!r} counts episodes, which SB3 supports with one env only, but the env has "
                 f"{self.n_envs}. Use train_freq=None (one episode length of steps) or (n, 'step'); for a loaded model, "
                 "GCSL.load(path, env=env, train_freq=None)."
             )
