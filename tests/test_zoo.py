@@ -119,3 +119,41 @@ def test_optimize_two_workers_share_a_journal_storage(tmp_path):
     out = _train("gcsl", tmp_path, "-n", "100", "--num-threads", "1", "--eval-freq", "-1", "--storage", str(storage),
                  "--study-name", "gcsl-test", "--trial-id", "1")  # fmt: skip
     assert f"'n_bins': {trials[1].params['n_bins']}" in out
+
+
+def test_trial_id_zero_loads_the_first_trial(tmp_path):
+    # rl_zoo3 2.9.2 tests the trial id for truth, so "--trial-id 0" loaded nothing; the hook makes it trial 0
+    from sb3_gcsl.zoo.sampler import NET_ARCHS
+
+    storage = tmp_path / "study.log"
+    study = optuna.create_study(
+        study_name="gcsl-trials",
+        storage=optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage))),
+    )
+    distributions = {
+        "learning_rate": optuna.distributions.FloatDistribution(1e-4, 3e-3, log=True),
+        "batch_size": optuna.distributions.CategoricalDistribution([64, 128, 256, 512]),
+        "net_arch": optuna.distributions.CategoricalDistribution(list(NET_ARCHS)),
+        "n_bins": optuna.distributions.IntDistribution(3, 9, step=2),
+        "exploration_alpha": optuna.distributions.FloatDistribution(0.25, 4.0, log=True),
+        "gradient_steps_per_env_step": optuna.distributions.CategoricalDistribution([0.25, 0.5, 1.0, 2.0]),
+        "learning_starts": optuna.distributions.CategoricalDistribution([250, 1000, 5000]),
+        "random_exploration_steps": optuna.distributions.CategoricalDistribution([0, 2000, 10_000, 20_000]),
+    }
+    for n_bins in (5, 7):
+        params = dict(learning_rate=1e-3, batch_size=64, net_arch="small", n_bins=n_bins, exploration_alpha=1.0,
+                      gradient_steps_per_env_step=1.0, learning_starts=250, random_exploration_steps=0)  # fmt: skip
+        study.add_trial(optuna.trial.create_trial(params=params, distributions=distributions, value=0.0))
+
+    common = ("-n", "100", "--num-threads", "1", "--eval-freq", "-1", "--storage", str(storage), "--study-name", "gcsl-trials")
+    for trial_id, n_bins in (("0", 5), ("1", 7)):
+        out = _train("gcsl", tmp_path, *common, "--trial-id", trial_id)
+        assert "Loading from Optuna study..." in out and f"'n_bins': {n_bins}" in out and "'net_arch': [64, 64]" in out
+
+
+def test_rl_zoo3_console_script_lists_gcsl(tmp_path):
+    # The console script's cli imports rl_zoo3.plots, which needs seaborn and scipy: the zoo extra installs them
+    script = Path(sys.executable).with_name("rl_zoo3")
+    result = subprocess.run([str(script), "train", "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "gcsl" in result.stdout and "--trial-id" in result.stdout

@@ -2,7 +2,8 @@
 Import hook that registers GCSL in the RL Baselines3 Zoo.
 
 rl_zoo3 has no plugin mechanism: ``--algo`` choices are the keys of ``rl_zoo3.utils.ALGOS`` and Optuna samplers
-live in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` / ``HYPERPARAMS_CONVERTER``. The one line of
+live in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` / ``HYPERPARAMS_CONVERTER``; ``rl_zoo3.exp_manager`` gets a
+fix that makes ``--trial-id 0`` work for GCSL. The one line of
 ``sb3_gcsl_zoo.pth`` (:data:`PTH_LINE`), run by ``site`` at every interpreter start, puts a stateless finder at the
 front of ``sys.meta_path`` that ignores every import except the modules of :data:`REGISTRATIONS`. For those it
 imports this module and defers to :func:`find_spec`, which finds the real module and wraps its loader so that the
@@ -10,6 +11,7 @@ registration runs right after the module has executed, before anyone can read th
 imports rl_zoo3 never imports this module, nor sb3_gcsl.
 """
 
+import functools
 from collections.abc import Callable, Sequence
 from importlib.machinery import ModuleSpec, PathFinder
 from types import ModuleType
@@ -41,9 +43,38 @@ def _register_sampler(hyperparams_opt: ModuleType) -> None:
     hyperparams_opt.HYPERPARAMS_CONVERTER["gcsl"] = convert_gcsl_params
 
 
+class _TrialIndex(int):
+    """A trial index that is true also when it is 0; it indexes ``study.trials`` as the plain int does."""
+
+    def __bool__(self) -> bool:
+        return True
+
+
+def _register_trial_zero(exp_manager: ModuleType) -> None:
+    """
+    Make ``--trial-id 0`` load trial 0 for ``--algo gcsl``. rl_zoo3 2.9.2 loads a stored trial only
+    ``if self.storage and self.study_name and self.trial_id``, which skips trial 0 without a word; after
+    ``ExperimentManager.__init__``, a ``trial_id`` of 0 becomes a :class:`_TrialIndex` 0, which is true.
+    Other algorithms keep rl_zoo3's behaviour.
+
+    :param exp_manager: the freshly executed ``rl_zoo3.exp_manager``
+    """
+    manager = exp_manager.ExperimentManager
+    init = manager.__init__
+
+    @functools.wraps(init)
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        init(self, *args, **kwargs)
+        if self.algo == "gcsl" and self.trial_id == 0:
+            self.trial_id = _TrialIndex(0)
+
+    manager.__init__ = __init__
+
+
 REGISTRATIONS: dict[str, Callable[[ModuleType], None]] = {
     "rl_zoo3.utils": _register_algorithm,
     "rl_zoo3.hyperparams_opt": _register_sampler,
+    "rl_zoo3.exp_manager": _register_trial_zero,
 }
 
 # Kept free of imports (``sys`` is always loaded) and of work beyond a tuple lookup per import, since it runs in
