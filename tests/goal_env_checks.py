@@ -4,8 +4,9 @@ import warnings
 
 import gymnasium as gym
 import numpy as np
-from gl_backend import NO_GL_REASON
 from gymnasium.utils.env_checker import check_env
+
+from tests.gl_backend import NO_GL_REASON
 
 
 def check_goal_env_api(env_id: str, state_dim: int) -> None:

@@ -1,4 +1,4 @@
-"""Small, fast goal envs for the tests (no physics engine)."""
+"""Small, fast goal envs for the tests (no physics engine), and GCSL settings sized for them."""
 
 from typing import Any
 
@@ -86,3 +86,16 @@ gym.register("PointGoalImage-v0", entry_point=PointGoalEnv, max_episode_steps=HO
 gym.register(
     "PointGoalTerminating-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"terminate_on_success": True}
 )
+
+
+def small_gcsl_kwargs(**overrides: Any) -> dict[str, Any]:
+    """
+    Keyword arguments of a fast GCSL on these envs (20-step episodes): learning and policy actions from step 40,
+    batch 32, one hidden layer of 32 units.
+
+    :param overrides: keyword arguments that replace these; ``policy_kwargs`` entries are merged into the default ones
+    :return: a fresh dict
+    """
+    policy_kwargs = {"net_arch": [32], **overrides.pop("policy_kwargs", {})}
+    defaults = {"learning_starts": 40, "random_exploration_steps": 40, "batch_size": 32}
+    return {**defaults, **overrides, "policy_kwargs": policy_kwargs}

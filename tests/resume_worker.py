@@ -1,21 +1,19 @@
 """Training process of tests/test_resume.py: GCSL on PointGoal-v0 with checkpoints, slowed down so it can be killed.
 
-Usage: ``python tests/resume_worker.py CHECKPOINT_DIR TOTAL_STEPS SAVE_FREQ SLEEP_SECONDS``
+Usage, from the repository root: ``python -m tests.resume_worker CHECKPOINT_DIR TOTAL_STEPS SAVE_FREQ SLEEP_SECONDS``
 """
 
 import sys
 import time
 
-import goal_envs  # noqa: F401  (registers PointGoal-v0; this file's folder is on sys.path)
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
 from sb3_gcsl import GCSL
+from tests.goal_envs import small_gcsl_kwargs  # importing tests.goal_envs registers PointGoal-v0
 
 # Shared with tests/test_resume.py, which rebuilds the same run
-GCSL_KWARGS = dict(
-    seed=0, learning_starts=40, random_exploration_steps=100, batch_size=16, policy_kwargs=dict(net_arch=[16]), device="cpu"
-)
+GCSL_KWARGS = small_gcsl_kwargs(seed=0, random_exploration_steps=100, batch_size=16, device="cpu")
 PREFIX = "gcsl"
 
 

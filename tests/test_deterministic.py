@@ -5,6 +5,7 @@ import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_gcsl import GCSL
+from tests.goal_envs import small_gcsl_kwargs
 
 
 def trained_parameters(seed: int, env_id: str, n_envs: int) -> list[th.Tensor]:
@@ -12,10 +13,8 @@ def trained_parameters(seed: int, env_id: str, n_envs: int) -> list[th.Tensor]:
         "MultiInputPolicy",
         make_vec_env(env_id, n_envs=n_envs) if n_envs > 1 else env_id,
         seed=seed,
-        learning_starts=40,
-        random_exploration_steps=60,
-        batch_size=32,
         device="cpu",
+        **small_gcsl_kwargs(random_exploration_steps=60),
     )
     model.learn(200)
     return [p.detach().clone() for p in model.policy.parameters()]

@@ -1,12 +1,12 @@
 import gymnasium as gym
 import numpy as np
 import pytest
-from gl_backend import NO_GL_REASON
-from goal_env_checks import check_goal_env_api, check_seeding
 
 from sb3_gcsl.envs import four_rooms
 from sb3_gcsl.envs.four_rooms import GoalFourRoomsEnv, in_free_space
 from sb3_gcsl.envs.scripted import FourRoomsScriptedPolicy
+from tests.gl_backend import NO_GL_REASON
+from tests.goal_env_checks import check_goal_env_api, check_seeding
 
 ENV_ID = "GoalFourRooms-v0"
 

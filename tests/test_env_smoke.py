@@ -5,6 +5,7 @@ import pytest
 
 import sb3_gcsl.envs  # noqa: F401  (registers the ids)
 from sb3_gcsl import GCSL
+from tests.goal_envs import small_gcsl_kwargs
 
 
 @pytest.mark.parametrize("env_id", ["GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0", "GoalLunarLanderContinuous-v0"])
@@ -14,11 +15,8 @@ def test_gcsl_trains_and_acts(env_id):
     model = GCSL(
         "MultiInputPolicy",
         env,
-        learning_starts=100,
-        random_exploration_steps=100,
-        batch_size=32,
-        policy_kwargs={"net_arch": [32, 32]},
         seed=0,
+        **small_gcsl_kwargs(learning_starts=100, random_exploration_steps=100, policy_kwargs={"net_arch": [32, 32]}),
     )
     model.learn(300)
     assert model._n_updates == 200

@@ -3,15 +3,15 @@
 import gymnasium as gym
 import numpy as np
 import pytest
-from goal_envs import HORIZON, PointGoalEnv
 from gymnasium import spaces
 from stable_baselines3 import PPO, TD3
 from stable_baselines3.common.buffers import ReplayBuffer
 
 from sb3_gcsl import GCSL
+from tests.goal_envs import HORIZON, PointGoalEnv, small_gcsl_kwargs
 
 GOAL_BOX = spaces.Box(-1.0, 1.0, (2,), np.float32)
-SMALL = dict(learning_starts=30, random_exploration_steps=30, batch_size=16, policy_kwargs=dict(net_arch=[16]))
+SMALL = small_gcsl_kwargs()
 
 
 class SpacesEnv(PointGoalEnv):

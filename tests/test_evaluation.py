@@ -1,12 +1,12 @@
 import gymnasium as gym
 import numpy as np
 import pytest
-from goal_envs import PointGoalEnv
 from stable_baselines3 import TD3, HerReplayBuffer
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_gcsl.envs  # noqa: F401
 from sb3_gcsl.common.evaluation import GoalEvalCallback, evaluate_goal_policy
+from tests.goal_envs import PointGoalEnv
 
 
 class StepCountingModel:

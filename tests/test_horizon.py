@@ -4,15 +4,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
-from goal_envs import PointGoalEnv
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
 from sb3_gcsl import GCSL
+from tests.goal_envs import PointGoalEnv, small_gcsl_kwargs
 
-HORIZON_KWARGS = dict(
-    learning_starts=40, random_exploration_steps=40, batch_size=32, policy_kwargs=dict(horizon_conditioned=True, net_arch=[32])
-)
+HORIZON_KWARGS = small_gcsl_kwargs(policy_kwargs=dict(horizon_conditioned=True))
 
 
 def test_max_horizon_from_time_limit():
@@ -30,7 +28,7 @@ def test_no_time_limit_needs_max_horizon():
     model = GCSL(
         "MultiInputPolicy",
         PointGoalEnv(),
-        **{**HORIZON_KWARGS, "policy_kwargs": dict(horizon_conditioned=True, max_horizon=9)},
+        **small_gcsl_kwargs(policy_kwargs=dict(horizon_conditioned=True, max_horizon=9)),
     )
     assert model.policy.max_horizon == 9
 

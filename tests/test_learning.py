@@ -1,7 +1,7 @@
 """GCSL learns to reach goals: a seeded, bounded run far above a random policy.
 
 Measured on PointGoal-v0 (tests/goal_envs.py; 20-step episodes, success within 0.1, 100 greedy episodes) with
-``python /tmp/learn2.py``-style runs of these settings at 4,000 steps: seeds 0-3 reached 0.58, 0.54, 0.39, 0.49;
+this test's settings and evaluation at 4,000 steps: seeds 0-3 reached 0.58, 0.54, 0.39, 0.49;
 uniformly random actions reach 0.012 (500 episodes). The threshold 0.3 keeps a margin under the worst seed.
 """
 

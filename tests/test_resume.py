@@ -8,9 +8,9 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from resume_worker import GCSL_KWARGS, PREFIX
 
 from sb3_gcsl import GCSL
+from tests.resume_worker import GCSL_KWARGS, PREFIX
 
 TOTAL_STEPS, SAVE_FREQ = 1_000, 100
 
@@ -36,8 +36,10 @@ def last_checkpoint(checkpoint_dir: Path) -> tuple[int, GCSL]:
 
 
 def test_resume_after_sigkill(tmp_path):
-    worker = Path(__file__).with_name("resume_worker.py")
-    process = subprocess.Popen([sys.executable, str(worker), str(tmp_path), str(TOTAL_STEPS), str(SAVE_FREQ), "0.005"])
+    process = subprocess.Popen(
+        [sys.executable, "-m", "tests.resume_worker", str(tmp_path), str(TOTAL_STEPS), str(SAVE_FREQ), "0.005"],
+        cwd=Path(__file__).parents[1],
+    )
     try:
         deadline = time.monotonic() + 60
         # The second checkpoint's model is written after the first one's replay buffer is complete

@@ -7,8 +7,9 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 
 from sb3_gcsl import GCSL
+from tests.goal_envs import small_gcsl_kwargs
 
-SMALL = dict(learning_starts=40, random_exploration_steps=40, batch_size=32, policy_kwargs=dict(net_arch=[32, 32]))
+SMALL = small_gcsl_kwargs()
 
 
 @pytest.mark.parametrize("env_id", ["PointGoal-v0", "PointGoalDiscrete-v0", "PointGoalMultiDiscrete-v0", "PointGoalImage-v0"])
@@ -119,9 +120,8 @@ def test_logged_keys():
     assert len(model.ep_success_buffer) == 5
 
 
+@pytest.mark.usefixtures("robotics_envs")
 def test_fetch_reach_with_defaults():
-    gymnasium_robotics = pytest.importorskip("gymnasium_robotics")
-    gym.register_envs(gymnasium_robotics)
     env = gym.make("FetchReach-v4")
     model = GCSL("MultiInputPolicy", env, seed=0)
     assert model.policy.net_arch == [400, 300] and model.policy.discretizer.n_logits == 81
@@ -131,9 +131,8 @@ def test_fetch_reach_with_defaults():
     assert env.action_space.contains(action)
 
 
+@pytest.mark.usefixtures("robotics_envs")
 def test_point_maze_with_defaults():
-    gymnasium_robotics = pytest.importorskip("gymnasium_robotics")
-    gym.register_envs(gymnasium_robotics)
     env = gym.make("PointMaze_UMaze-v3")
     model = GCSL("MultiInputPolicy", env, seed=0, learning_starts=300, batch_size=64).learn(600)
     assert model._n_updates == 300

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from sb3_gcsl import GCSL
+from tests.goal_envs import small_gcsl_kwargs
 
-SMALL = dict(learning_starts=40, random_exploration_steps=40, batch_size=32)
+SMALL = small_gcsl_kwargs()
 
 
 def observations(env_id: str, n: int = 20) -> list[dict[str, np.ndarray]]:
@@ -22,7 +23,7 @@ def test_identical_predictions_and_settings(tmp_path, env_id):
         replay_buffer_kwargs=dict(max_relabel_horizon=7),
         policy_kwargs=dict(net_arch=[32, 16], n_bins=[3, 5], discretization="factorized", horizon_conditioned=True),
     )
-    model = GCSL("MultiInputPolicy", env_id, seed=0, **SMALL, **settings).learn(150)
+    model = GCSL("MultiInputPolicy", env_id, seed=0, **small_gcsl_kwargs(**settings)).learn(150)
     model.save(tmp_path / "model")
     loaded = GCSL.load(tmp_path / "model")  # no env needed, as rl_zoo3's enjoy does
     for obs in observations(env_id):

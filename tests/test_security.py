@@ -8,6 +8,7 @@ from typing import Any
 from stable_baselines3 import TD3
 
 from sb3_gcsl import GCSL
+from tests.goal_envs import small_gcsl_kwargs
 
 GCSL_ENTRIES = ("random_exploration_steps", "exploration_alpha", "exploration_epsilon", "_default_train_freq")
 
@@ -38,12 +39,14 @@ def test_gcsl_entries_are_plain_data(tmp_path):
     GCSL(
         "MultiInputPolicy",
         "PointGoal-v0",
-        learning_starts=20,
-        random_exploration_steps=30,
-        exploration_alpha=0.5,
-        exploration_epsilon=0.1,
-        replay_buffer_kwargs=dict(max_relabel_horizon=7),
-        policy_kwargs=policy_kwargs,
+        **small_gcsl_kwargs(
+            learning_starts=20,
+            random_exploration_steps=30,
+            exploration_alpha=0.5,
+            exploration_epsilon=0.1,
+            replay_buffer_kwargs=dict(max_relabel_horizon=7),
+            policy_kwargs=policy_kwargs,
+        ),
     ).learn(40).save(tmp_path / "gcsl.zip")
     TD3("MultiInputPolicy", "PointGoal-v0", buffer_size=100, learning_starts=100).learn(40).save(tmp_path / "td3.zip")
     gcsl, td3 = saved_data(tmp_path / "gcsl.zip"), saved_data(tmp_path / "td3.zip")

@@ -1,11 +1,10 @@
 import gymnasium as gym
-import gymnasium_robotics
 import numpy as np
 import pytest
 
 from sb3_gcsl.envs.wrappers import IsSuccessWrapper, make_goal_env
 
-gym.register_envs(gymnasium_robotics)
+pytestmark = pytest.mark.usefixtures("robotics_envs")
 
 
 def test_point_maze_gets_is_success_and_distance():
@@ -34,3 +33,28 @@ def test_fetch_reach_unchanged():
 def test_rejects_non_goal_env():
     with pytest.raises(ValueError, match="achieved_goal"):
         IsSuccessWrapper(gym.make("CartPole-v1"))
+
+
+class ZeroPolicy:
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros((len(obs["observation"]), 2), dtype=np.float32), state
+
+
+def test_plain_point_maze_needs_the_wrapper_for_success_rates():
+    # What the README says: plain gym.make("PointMaze_UMaze-v3") trains, but reports info["success"] only, so SB3
+    # logs no rollout/success_rate and evaluate_goal_policy refuses it; make_goal_env (IsSuccessWrapper) adds is_success
+    from sb3_gcsl import GCSL
+    from sb3_gcsl.common.evaluation import evaluate_goal_policy
+
+    plain = gym.make("PointMaze_UMaze-v3", max_episode_steps=20)
+    plain.reset(seed=0)
+    info = plain.step(np.zeros(2))[-1]
+    assert "success" in info and "is_success" not in info
+    with pytest.raises(ValueError, match=r"no info\['is_success'\].*make_goal_env"):
+        evaluate_goal_policy(ZeroPolicy(), plain, n_eval_episodes=1)
+    small = dict(learning_starts=40, policy_kwargs=dict(net_arch=[8]))
+    assert len(GCSL("MultiInputPolicy", plain, **small).learn(40).ep_success_buffer) == 0
+
+    wrapped = make_goal_env("PointMaze_UMaze-v3", max_episode_steps=20)
+    assert evaluate_goal_policy(ZeroPolicy(), wrapped, n_eval_episodes=2)["successes"].shape == (2,)
+    assert len(GCSL("MultiInputPolicy", wrapped, **small).learn(40).ep_success_buffer) == 2
