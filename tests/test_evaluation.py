@@ -75,3 +75,9 @@ def test_goal_eval_callback_with_td3_her(tmp_path):
     assert (tmp_path / "evaluations.csv").read_text().splitlines()[0] == "timesteps,success_rate,final_distance"
     assert (tmp_path / "best_model.zip").exists()
     assert callback.last_result["final_distances"].shape == (2,)
+
+
+def test_goal_eval_callback_is_exported():
+    import sb3_gcsl
+
+    assert sb3_gcsl.GoalEvalCallback is GoalEvalCallback and "GoalEvalCallback" in sb3_gcsl.__all__
