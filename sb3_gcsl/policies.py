@@ -20,10 +20,13 @@ class GCSLPolicy(BasePolicy):
     Goal-conditioned policy pi(a | s, g [, h]): features of the observation dict (state and goal), optionally the
     remaining horizon h, then an MLP that outputs logits over a discretized action grid (paper, Appendix A.1).
 
-    Acting with a horizon-conditioned policy (``horizon_conditioned=True``): ``predict`` uses its ``state`` argument
-    as the number of steps already taken in each env's episode (``None`` means 0) and returns it incremented, so
-    ``evaluate_policy``, rl_zoo3's ``enjoy`` or a loop that feeds back ``state`` and ``episode_start`` give the policy
-    h = ``max_horizon`` - steps taken. A loop that always passes ``state=None`` commands h = ``max_horizon``.
+    Acting with a horizon-conditioned policy (``horizon_conditioned=True``) commands h = ``max_horizon`` - steps
+    already taken in each env's episode. ``predict`` returns that step count, incremented, as its next ``state``:
+    ``evaluate_policy``, rl_zoo3's ``enjoy`` or a loop that feeds back ``state`` and ``episode_start`` count exactly.
+    A loop that passes no ``state`` (``model.predict(obs)`` once per env step, the usual SB3 loop) is counted by the
+    policy itself: its count for an env restarts when ``episode_start`` says so, when the env's ``desired_goal``
+    changes (a goal env samples a new goal at every reset) or after ``max_horizon`` steps. Only a loop that resets
+    to the same goal before the time limit, with no ``state`` nor ``episode_start``, would be miscounted.
 
     :param observation_space: goal-conditioned ``Dict`` observation space
     :param action_space: ``Box`` (finite bounds), ``Discrete`` or ``MultiDiscrete``
@@ -86,6 +89,9 @@ class GCSLPolicy(BasePolicy):
         self.horizon_conditioned = horizon_conditioned
         self.max_horizon = max_horizon
         self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
+        # predict's own per-env step count and last goals, for loops that pass no state (horizon-conditioned only)
+        self._counted_steps: np.ndarray | None = None
+        self._counted_goals: np.ndarray | None = None
 
         self.features_extractor = self.make_features_extractor()
         input_dim = self.features_extractor.features_dim + int(horizon_conditioned)
@@ -129,9 +135,12 @@ class GCSLPolicy(BasePolicy):
         return self.logits_net(features)
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
-        batch_size = next(iter(observation.values())).shape[0]  # type: ignore[union-attr]
-        horizons = th.full((batch_size,), float(self.max_horizon or 1), device=self.device)
-        return self.act(observation, horizons, deterministic)
+        if self.horizon_conditioned:
+            raise ValueError(
+                "A horizon-conditioned policy needs the steps taken in each episode: use predict(obs, state, "
+                "episode_start), or act(obs, horizons, deterministic) with the remaining horizons."
+            )
+        return self.act(observation, None, deterministic)
 
     def act(
         self,
@@ -155,6 +164,24 @@ class GCSLPolicy(BasePolicy):
         else:
             labels = self.discretizer.sample(logits, exploration_alpha, exploration_epsilon)
         return self.discretizer.labels_to_actions(labels)
+
+    def _steps_taken(self, observation: dict[str, np.ndarray], state: np.ndarray | None, batch_size: int) -> np.ndarray:
+        """
+        Steps already taken in each env's episode: ``state`` when given, else the policy's own count, restarted for
+        envs whose desired goal changed since the last call or that took ``max_horizon`` steps.
+        """
+        if state is not None:
+            self._counted_steps = None  # the caller counts: a later loop without state starts afresh
+            return np.array(state, dtype=np.int64).reshape(-1)
+        goals = np.array(observation["desired_goal"]).reshape(batch_size, -1)
+        if self._counted_steps is None or self._counted_goals is None or len(self._counted_steps) != batch_size:
+            steps_taken = np.zeros(batch_size, dtype=np.int64)
+        else:
+            steps_taken = self._counted_steps.copy()
+            new_episode = (goals != self._counted_goals).any(axis=1) | (steps_taken >= (self.max_horizon or 1))
+            steps_taken[new_episode] = 0
+        self._counted_goals = goals
+        return steps_taken
 
     def remaining_horizons(self, steps_taken: np.ndarray) -> th.Tensor:
         """
@@ -185,7 +212,8 @@ class GCSLPolicy(BasePolicy):
         Get the action for an observation dict (a single one or a batch from a VecEnv).
 
         :param observation: observation dict
-        :param state: steps already taken in each env's episode (horizon-conditioned policies only; else passed through)
+        :param state: steps already taken in each env's episode (horizon-conditioned policies only; else passed
+            through); ``None``: the policy counts them itself (see the class docstring)
         :param episode_start: marks envs whose episode just started (their step count restarts at 0)
         :param deterministic: most likely bin instead of a sample from the exploratory policy
         :return: actions in the env's action space, and the next ``state``
@@ -196,13 +224,13 @@ class GCSLPolicy(BasePolicy):
         next_state = state
         horizons = None
         if self.horizon_conditioned:
-            steps_taken = (
-                np.zeros(batch_size, dtype=np.int64) if state is None else np.array(state, dtype=np.int64).reshape(-1)
-            )
+            steps_taken = self._steps_taken(observation, state, batch_size)
             if episode_start is not None:
                 steps_taken[np.asarray(episode_start, dtype=bool).reshape(-1)] = 0
             horizons = self.remaining_horizons(steps_taken)
             next_state = steps_taken + 1
+            if state is None:
+                self._counted_steps = next_state
         with th.no_grad():
             actions = self.act(obs_tensor, horizons, deterministic).cpu().numpy()
         actions = self.to_env_actions(actions)

@@ -167,6 +167,23 @@ def test_max_relabel_horizon():
     assert set(samples.horizons.tolist()) == {1, 2, 3}
 
 
+def test_weights_are_one_or_discounted_by_horizon():
+    buffer = make_buffer()
+    add_episodes(buffer, [[20, 5]])
+    assert th.all(buffer.sample(256).weights == 1.0)
+    buffer = make_buffer(relabel_discount=0.9)
+    add_episodes(buffer, [[20, 5]])
+    samples = buffer.sample(1024)
+    check_relabeling(samples, {0: 20, 1: 5})
+    assert th.allclose(samples.weights, 0.9 ** samples.horizons.float())
+
+
+@pytest.mark.parametrize("bad", [0.0, 1.5, -0.5, True, "0.9"])
+def test_bad_relabel_discount(bad):
+    with pytest.raises(ValueError, match="relabel_discount"):
+        make_buffer(relabel_discount=bad)
+
+
 @pytest.mark.parametrize("bad", [0, -2, 1.5, True])
 def test_bad_max_relabel_horizon(bad):
     with pytest.raises(ValueError, match="max_relabel_horizon"):

@@ -40,7 +40,7 @@ def test_predict_counts_steps_in_state(monkeypatch):
     monkeypatch.setattr(
         model.policy,
         "act",
-        lambda obs, horizons, deterministic: seen.append(horizons.tolist()) or act(obs, horizons, deterministic),
+        lambda obs, horizons, *args: seen.append(horizons.tolist()) or act(obs, horizons, *args),
     )
     vec_env = make_vec_env("PointGoal-v0", n_envs=2)
     obs = vec_env.reset()
@@ -56,9 +56,7 @@ def test_training_uses_relabeled_horizons_and_rollouts_remaining_steps(monkeypat
     model = GCSL("MultiInputPolicy", "PointGoal-v0", **HORIZON_KWARGS)
     rollout_horizons, train_horizons = [], []
     act, forward = model.policy.act, model.policy.forward
-    monkeypatch.setattr(
-        model.policy, "act", lambda obs, h, deterministic: rollout_horizons.append(int(h[0])) or act(obs, h, deterministic)
-    )
+    monkeypatch.setattr(model.policy, "act", lambda obs, h, *args: rollout_horizons.append(int(h[0])) or act(obs, h, *args))
     monkeypatch.setattr(model.policy, "forward", lambda obs, h=None: train_horizons.append(h) or forward(obs, h))
     model.learn(100)
     # after the 40 random steps the rollouts command 20, 19, ..., 1 steps left in each episode
@@ -75,3 +73,42 @@ def test_evaluate_after_load(tmp_path):
     assert evaluate_policy(loaded, env, n_eval_episodes=4) == evaluate_policy(
         model, make_vec_env("PointGoal-v0", n_envs=2, seed=1), n_eval_episodes=4
     )
+
+
+def test_predict_without_state_counts_steps_itself(monkeypatch):
+    """``predict(obs)`` with no state: the policy counts steps, restarting at a new goal or after max_horizon."""
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", **HORIZON_KWARGS)
+    seen = []
+    act = model.policy.act
+    monkeypatch.setattr(
+        model.policy, "act", lambda obs, horizons, *args: seen.append(int(horizons[0])) or act(obs, horizons, *args)
+    )
+    env = gym.make("PointGoal-v0")
+    obs, _ = env.reset(seed=0)
+    for _ in range(3):
+        model.predict(obs)
+    obs, _ = env.reset()  # a new goal: a new episode
+    for _ in range(22):  # more than max_horizon = 20 calls with the same goal: the count wraps
+        model.predict(obs)
+    model.predict(obs, episode_start=np.array([True]))
+    assert seen == [20, 19, 18, *range(20, 0, -1), 20, 19, 20]
+
+
+def test_readme_loop_matches_evaluate_goal_policy():
+    """The README's loop (``predict(obs)``, no state) acts exactly as ``evaluate_goal_policy``, which feeds back state."""
+    from sb3_gcsl.common.evaluation import evaluate_goal_policy
+
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **HORIZON_KWARGS).learn(600)
+    expected = evaluate_goal_policy(model, make_vec_env("PointGoal-v0", n_envs=1, seed=3), n_eval_episodes=10)
+    env = gym.make("PointGoal-v0")
+    obs, _ = env.reset(seed=3)
+    successes, distances = [], []
+    while len(successes) < 10:
+        action, _ = model.predict(obs, deterministic=True)
+        obs, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            successes.append(info["is_success"])
+            distances.append(info["distance"])
+            obs, _ = env.reset()
+    assert successes == expected["successes"].tolist()
+    assert np.allclose(distances, expected["final_distances"])
