@@ -95,6 +95,8 @@ class GCSLReplayBuffer(HerReplayBuffer):
     :param optimize_memory_usage: not supported (the buffer is already compact); must be False
     :param max_relabel_horizon: largest relabeling horizon h; ``None`` for no limit, ``1`` for the paper's
         inverse-model ablation
+    :param relabel_discount: weight each sample by ``relabel_discount ** h``, WGCSL's discounted relabeling weight
+        (Yang et al., ICLR 2022), which favours near goals; ``None`` weighs every sample 1 (the paper's GCSL)
     """
 
     # HER's relabeling and DictReplayBuffer's transition sampling read arrays this buffer does not allocate
@@ -114,6 +116,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
         n_envs: int = 1,
         optimize_memory_usage: bool = False,
         max_relabel_horizon: int | None = None,
+        relabel_discount: float | None = None,
     ):
         check_goal_observation_space(observation_space)
         if optimize_memory_usage:
@@ -124,12 +127,19 @@ class GCSLReplayBuffer(HerReplayBuffer):
             or max_relabel_horizon < 1
         ):
             raise ValueError(f"max_relabel_horizon must be None or an int >= 1, got {max_relabel_horizon!r}.")
+        if relabel_discount is not None and (
+            not isinstance(relabel_discount, (int, float, np.floating))
+            or isinstance(relabel_discount, bool)
+            or not 0.0 < relabel_discount <= 1.0
+        ):
+            raise ValueError(f"relabel_discount must be None or a number in (0, 1] such as 0.98, got {relabel_discount!r}.")
         if not isinstance(buffer_size, (int, np.integer)) or buffer_size < n_envs:
             raise ValueError(f"buffer_size must be an int of at least n_envs={n_envs}, got {buffer_size!r}.")
         # Skip HerReplayBuffer/DictReplayBuffer allocations (next_observations, infos, ...): only BaseBuffer's bookkeeping
         BaseBuffer.__init__(self, buffer_size, observation_space, action_space, device, n_envs=n_envs)
         self.env = env
         self.max_relabel_horizon = max_relabel_horizon
+        self.relabel_discount = relabel_discount
 
         self.observations = {
             key: np.zeros((self.buffer_size, self.n_envs, *shape), dtype=observation_space[key].dtype)
@@ -286,8 +296,17 @@ class GCSLReplayBuffer(HerReplayBuffer):
             observations={key: self.to_torch(values, copy=False) for key, values in observations.items()},
             actions=self.to_torch(self.actions[rows, env_indices], copy=False),
             horizons=self.to_torch(horizons, copy=False),
-            weights=th.ones(batch_size, device=self.device),
+            weights=self.to_torch(self.relabel_weights(horizons), copy=False),
         )
+
+    def relabel_weights(self, horizons: np.ndarray) -> np.ndarray:
+        """
+        :param horizons: relabeling horizons h of a batch
+        :return: the weight of each sample in the supervised loss (float32): 1, or ``relabel_discount ** h``
+        """
+        if self.relabel_discount is None:
+            return np.ones(len(horizons), dtype=np.float32)
+        return np.power(self.relabel_discount, horizons).astype(np.float32)
 
     def _sample_pairs(self, batch_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """

@@ -270,7 +270,7 @@ class GCSL(OffPolicyAlgorithm):
             labels = discretizer.actions_to_labels(batch.actions)
             logits = self.policy(batch.observations, batch.horizons)
             nll = discretizer.negative_log_likelihood(logits, labels)
-            loss = (batch.weights * nll).sum() / batch.weights.sum()
+            loss = (batch.weights * nll).mean()
 
             self.policy.optimizer.zero_grad()
             loss.backward()
