@@ -1,5 +1,6 @@
 """Wrappers that make third-party goal envs report what SB3 and sb3_gcsl's evaluation read from ``info``."""
 
+import sys
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -52,10 +53,12 @@ def reports_success_without_is_success(env: gym.Env) -> bool:
     :param env: a (possibly wrapped) env
     :return: True when ``IsSuccessWrapper`` is needed
     """
-    try:
-        from gymnasium_robotics.envs.maze.maze_v4 import MazeEnv
-    except ImportError:
+    # An env of gymnasium-robotics exists only once its package is imported: do not import it (and print its
+    # warnings) for other envs
+    if "gymnasium_robotics" not in sys.modules:
         return False
+    from gymnasium_robotics.envs.maze.maze_v4 import MazeEnv
+
     return isinstance(env.unwrapped, MazeEnv)
 
 
