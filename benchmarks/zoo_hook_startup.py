@@ -15,7 +15,7 @@ import sys
 import time
 from pathlib import Path
 
-PTH_NAME = "sb3_gcsl_zoo.pth"
+from _sb3_gcsl_zoo import PTH_NAME
 
 
 def startup_seconds(python: str) -> float:

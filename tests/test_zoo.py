@@ -59,6 +59,53 @@ def test_hook_registers_gcsl_when_rl_zoo3_is_imported(tmp_path):
     _python(["-c", code], tmp_path)
 
 
+def test_rl_zoo3_internals_the_hook_patches(tmp_path):
+    # The hook writes into these rl_zoo3 objects; if a new rl_zoo3 moves one, say which, rather than "invalid choice"
+    code = (
+        "import inspect\n"
+        "import rl_zoo3.enjoy, rl_zoo3.exp_manager, rl_zoo3.hyperparams_opt, rl_zoo3.train, rl_zoo3.utils\n"
+        "assert isinstance(rl_zoo3.utils.ALGOS, dict), 'rl_zoo3.utils.ALGOS is no longer a dict'\n"
+        "for module in (rl_zoo3.train, rl_zoo3.enjoy, rl_zoo3.exp_manager):\n"
+        "    assert module.ALGOS is rl_zoo3.utils.ALGOS, f'{module.__name__} no longer uses rl_zoo3.utils.ALGOS'\n"
+        "    if module is not rl_zoo3.exp_manager:\n"
+        "        assert 'choices=list(ALGOS' in inspect.getsource(module), f'{module.__name__}: --algo choices moved'\n"
+        "for name in ('HYPERPARAMS_SAMPLER', 'HYPERPARAMS_CONVERTER'):\n"
+        "    assert getattr(rl_zoo3.exp_manager, name) is getattr(rl_zoo3.hyperparams_opt, name), name + ' moved'\n"
+        "manager = rl_zoo3.exp_manager.ExperimentManager\n"
+        "assert 'trial_id' in inspect.signature(manager.__init__).parameters, 'ExperimentManager lost trial_id'\n"
+    )
+    _python(["-c", code], tmp_path)
+
+
+def test_hook_module_and_pth_agree():
+    import site
+
+    import _sb3_gcsl_zoo
+    from sb3_gcsl.zoo._hook import REGISTRATIONS
+
+    assert set(REGISTRATIONS) == _sb3_gcsl_zoo.PATCHED_MODULES
+    installed = [Path(folder, _sb3_gcsl_zoo.PTH_NAME) for folder in site.getsitepackages()]
+    assert [path.read_text() for path in installed if path.is_file()] == [_sb3_gcsl_zoo.PTH_LINE]
+
+
+def test_manual_registration_without_the_hook(tmp_path):
+    # docs/zoo.md's alternative for users who prefer no import hook: two lines before rl_zoo3's train()
+    code = (
+        "import sys\n"
+        "sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != 'Sb3GcslZooFinder']  # no hook\n"
+        "from rl_zoo3.train import train\n"
+        "from rl_zoo3.utils import ALGOS\n"
+        "from sb3_gcsl import GCSL\n"
+        "assert 'gcsl' not in ALGOS\n"
+        "ALGOS['gcsl'] = GCSL\n"
+        "sys.argv = ['train', '--help']\n"
+        "train()\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert ",gcsl" in result.stdout or "gcsl," in result.stdout
+
+
 def test_gcsl_train_logs_success_and_enjoy_loads_it(tmp_path):
     _train("gcsl", tmp_path, *SHORT_RUN, "-params", "learning_starts:100", "random_exploration_steps:150")
     run_dir = tmp_path / "logs" / "gcsl" / "GoalFourRooms-v0_1"

@@ -1,8 +1,10 @@
 """
-setuptools ``build_py`` that also ships ``sb3_gcsl_zoo.pth`` (see :mod:`sb3_gcsl.zoo._hook`) into site-packages.
+setuptools ``build_py`` that also ships ``sb3_gcsl_zoo.pth`` (see ``_sb3_gcsl_zoo`` and :mod:`sb3_gcsl.zoo._hook`)
+into site-packages.
 
 Named in ``setup.cfg`` (``[options] cmdclass``); setuptools loads this file by path at build time, without
-importing ``sb3_gcsl`` (whose dependencies the isolated build environment lacks).
+importing ``sb3_gcsl`` (whose dependencies the isolated build environment lacks). The ``.pth`` file's name and line
+come from ``_sb3_gcsl_zoo.py`` (a ``py_modules`` entry), read by path too.
 """
 
 import os
@@ -11,7 +13,7 @@ from pathlib import Path
 
 from setuptools.command.build_py import build_py as _build_py
 
-_HOOK = runpy.run_path(str(Path(__file__).with_name("_hook.py")))
+_HOOK = runpy.run_path(str(Path(__file__).parents[2] / "_sb3_gcsl_zoo.py"))
 
 
 class build_py(_build_py):

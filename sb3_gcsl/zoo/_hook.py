@@ -3,12 +3,11 @@ Import hook that registers GCSL in the RL Baselines3 Zoo.
 
 rl_zoo3 has no plugin mechanism: ``--algo`` choices are the keys of ``rl_zoo3.utils.ALGOS`` and Optuna samplers
 live in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` / ``HYPERPARAMS_CONVERTER``; ``rl_zoo3.exp_manager`` gets a
-fix that makes ``--trial-id 0`` work for GCSL. The one line of
-``sb3_gcsl_zoo.pth`` (:data:`PTH_LINE`), run by ``site`` at every interpreter start, puts a stateless finder at the
-front of ``sys.meta_path`` that ignores every import except the modules of :data:`REGISTRATIONS`. For those it
-imports this module and defers to :func:`find_spec`, which finds the real module and wraps its loader so that the
+fix that makes ``--trial-id 0`` work for GCSL. ``sb3_gcsl_zoo.pth`` installs the finder of the top-level module
+``_sb3_gcsl_zoo`` at every interpreter start; when one of the modules of :data:`REGISTRATIONS` is imported, it imports
+this module and defers to :func:`find_spec`, which finds the real module and wraps its loader so that the
 registration runs right after the module has executed, before anyone can read the dicts. An interpreter that never
-imports rl_zoo3 never imports this module, nor sb3_gcsl.
+imports rl_zoo3 never imports this module, nor sb3_gcsl. Without the hook, the same takes two lines (docs/zoo.md).
 """
 
 import functools
@@ -16,8 +15,6 @@ from collections.abc import Callable, Sequence
 from importlib.machinery import ModuleSpec, PathFinder
 from types import ModuleType
 from typing import Any
-
-PTH_NAME = "sb3_gcsl_zoo.pth"
 
 
 def _register_algorithm(utils: ModuleType) -> None:
@@ -76,16 +73,6 @@ REGISTRATIONS: dict[str, Callable[[ModuleType], None]] = {
     "rl_zoo3.hyperparams_opt": _register_sampler,
     "rl_zoo3.exp_manager": _register_trial_zero,
 }
-
-# Kept free of imports (``sys`` is always loaded) and of work beyond a tuple lookup per import, since it runs in
-# every interpreter of the environment. Idempotent: ``site`` may process a site-packages folder, and so this line,
-# more than once (it does so in CPython 3.11 venvs).
-PTH_LINE = (
-    "import sys; any(type(f).__name__ == 'Sb3GcslZooFinder' for f in sys.meta_path) or sys.meta_path.insert(0, "
-    "type('Sb3GcslZooFinder', (), {'find_spec': staticmethod(lambda name, path=None, target=None: "
-    "__import__('sb3_gcsl.zoo._hook', fromlist=['find_spec']).find_spec(name, path, target) "
-    f"if name in {tuple(REGISTRATIONS)!r} else None)}})())\n"
-)
 
 
 class _RegisteringLoader:
