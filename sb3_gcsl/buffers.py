@@ -1,6 +1,7 @@
 """Replay buffer that relabels stored trajectories with the states they actually reached."""
 
 import warnings
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -341,3 +342,84 @@ class GCSLReplayBuffer(HerReplayBuffer):
             if self._longest_episode == 0:
                 break
         raise RuntimeError("The replay buffer holds no finished episode any more (all were overwritten); enlarge buffer_size.")
+
+    def add_episodes(self, episodes: Sequence[tuple[dict[str, np.ndarray], np.ndarray]]) -> None:
+        """
+        Store whole finished episodes (demonstrations, offline data), sampleable at once.
+
+        All envs share the row index ``pos``, so the episodes go into one block of rows from ``pos`` on: each episode
+        in one env column, on contiguous rows, spread over the columns so that the block is as short as possible.
+        An episode that is running in a column (online data) is moved to the end of that column's block, so it
+        continues there with the next ``add`` and is neither cut nor glued to a demonstration; its old rows are left
+        unsampled. The block overwrites the oldest rows, like ``add``. Nothing is written unless every episode is
+        valid and the block fits in the buffer.
+
+        :param episodes: ``(observations, actions)`` pairs: ``observations`` a dict with T + 1 rows per stored key
+            (the initial observation first; ``desired_goal`` is not needed), ``actions`` T >= 1 rows as stored
+            (scaled to [-1, 1] for Box spaces)
+        """
+        lengths = []
+        for index, (observations, actions) in enumerate(episodes):
+            length = len(actions)
+            if length < 1:
+                raise ValueError(f"Episode {index} has no action: an episode needs at least one step.")
+            if np.asarray(actions).reshape(length, -1).shape[1] != self.action_dim:
+                raise ValueError(
+                    f"Episode {index}: actions of shape {np.shape(actions)} do not have {self.action_dim} entries per step."
+                )
+            for key in self.observations:
+                if key not in observations:
+                    raise ValueError(f"Episode {index} lacks observations['{key}'].")
+                expected = (length + 1, *self.obs_shape[key])
+                if np.shape(observations[key]) != expected:
+                    raise ValueError(
+                        f"Episode {index}: observations['{key}'] has shape {np.shape(observations[key])}, expected "
+                        f"{expected} (T + 1 observations for T = {length} actions)."
+                    )
+            lengths.append(length)
+        if not lengths:
+            return
+
+        running = np.minimum(self._running_lengths, self.buffer_size).astype(np.int64)
+        fill, columns = running.copy(), []
+        for length in lengths:  # longest-first would pack tighter; in order keeps the episodes' order per column
+            column = int(np.argmin(fill))
+            columns.append(column)
+            fill[column] += length
+        block = int(fill.max())
+        if block > self.buffer_size:
+            raise ValueError(
+                f"The {len(lengths)} episodes ({sum(lengths)} transitions, {block} rows over {self.n_envs} env column(s), "
+                f"running episodes included) do not fit into buffer_size={self.buffer_size}; enlarge buffer_size."
+            )
+
+        # Copy the running episodes first: the block may overwrite their rows
+        running_steps = {}
+        for env_idx in np.flatnonzero(running):
+            rows = (self.pos - running[env_idx] + np.arange(running[env_idx])) % self.buffer_size
+            running_steps[env_idx] = (
+                {key: values[rows, env_idx] for key, values in self.observations.items()},
+                self.actions[rows, env_idx],
+                self.next_achieved_goals[rows, env_idx],
+            )
+        block_rows = (self.pos + np.arange(block)) % self.buffer_size
+        self.steps_to_end[block_rows] = 0
+        offsets = np.zeros(self.n_envs, dtype=np.int64)
+        for (observations, actions), column, length in zip(episodes, columns, lengths, strict=True):
+            rows = block_rows[offsets[column] : offsets[column] + length]
+            for key, stored in self.observations.items():
+                stored[rows, column] = np.asarray(observations[key])[:-1]
+            self.actions[rows, column] = np.asarray(actions).reshape(length, self.action_dim)
+            self.next_achieved_goals[rows, column] = np.asarray(observations["achieved_goal"])[1:]
+            self.steps_to_end[rows, column] = np.arange(length, 0, -1)
+            offsets[column] += length
+        for env_idx, (observations, actions, next_goals) in running_steps.items():
+            rows = block_rows[block - running[env_idx] :]
+            for key, stored in self.observations.items():
+                stored[rows, env_idx] = observations[key]
+            self.actions[rows, env_idx] = actions
+            self.next_achieved_goals[rows, env_idx] = next_goals
+        self._running_lengths[:] = running
+        self.full = self.full or self.pos + block >= self.buffer_size
+        self.pos = (self.pos + block) % self.buffer_size
+        self._longest_episode = max(self._longest_episode, *lengths)

@@ -396,6 +396,54 @@ class GCSL(OffPolicyAlgorithm):
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer"], []
 
+    def add_demonstrations(self, source: Any) -> int:
+        """
+        Put whole episodes (demonstrations, offline data) into the replay buffer as finished trajectories, so that
+        relabeling uses them at once (paper Section 5.4: GCSL "simply adds the expert data to the initial dataset").
+        Every episode is checked first (observation keys and shapes, T + 1 observations for T actions, finite values,
+        actions inside the action space): on an error nothing is added. Continuous actions are mapped to the nearest
+        of the policy's bins, and the mapping error is reported in one warning. See ``docs/demonstrations.md``.
+
+        :param source: a ``minari.MinariDataset`` with the model's spaces, the id of a local Minari dataset, or an
+            iterable of episodes laid out as Minari's ``EpisodeData`` (objects or dicts with ``observations``, a dict of
+            arrays with T + 1 rows, the initial observation first, and ``actions``, T rows in the env's action space)
+        :return: the number of transitions added
+        """
+        from sb3_gcsl import demonstrations
+
+        return demonstrations.add_demonstrations(self, source)
+
+    def train_offline(
+        self: SelfGCSL,
+        gradient_steps: int,
+        batch_size: int | None = None,
+        callback: MaybeCallback = None,
+        log_interval: int = 1000,
+        tb_log_name: str = "GCSL_offline",
+        progress_bar: bool = False,
+    ) -> SelfGCSL:
+        """
+        GCSL's supervised update on what the replay buffer holds (e.g. after ``add_demonstrations``), with no env
+        interaction: ``num_timesteps`` does not move and the env is never reset or stepped. ``learn`` can follow,
+        online, with the same buffer.
+
+        Callbacks get one ``on_step`` call per gradient step, so their step counters (``n_calls``, e.g. the
+        ``eval_freq`` of ``GoalEvalCallback`` or ``EvalCallback``) count gradient steps here.
+
+        :param gradient_steps: number of gradient steps
+        :param batch_size: minibatch size (None: the model's ``batch_size``)
+        :param callback: callback(s) called after every gradient step (SB3's ``MaybeCallback``)
+        :param log_interval: number of gradient steps between two dumps of the ``train/*`` values (their means over
+            the interval), with ``train/n_updates`` as the step; 0 dumps once at the end
+        :param tb_log_name: name of the tensorboard run
+        :param progress_bar: display a progress bar of the gradient steps (tqdm and rich)
+        :return: the trained model
+        """
+        from sb3_gcsl import demonstrations
+
+        demonstrations.train_offline(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
+        return self
+
 
 def _time_limit(env) -> int | None:
     """The episode length of the first env's ``TimeLimit`` (``spec.max_episode_steps``), if it has one."""
