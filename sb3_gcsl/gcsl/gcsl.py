@@ -35,6 +35,25 @@ class GCSL(OffPolicyAlgorithm):
     batch 256, one gradient step per env step done after each episode, uniform random actions for the first
     10,000 steps.
 
+    Where each line of Algorithm 1 happens (SB3's ``OffPolicyAlgorithm`` drives the loop; "<-" reads "called by"):
+
+    - 2, initialise pi_1 and the dataset D: ``GCSL._setup_model`` builds the ``GCSLPolicy`` and the
+      ``GCSLReplayBuffer`` <- ``GCSL.__init__``.
+    - 3, for k = 1, 2, ...: the loop of ``OffPolicyAlgorithm.learn``, alternating ``collect_rollouts`` (one episode,
+      ``train_freq``) and ``GCSL.train``, until ``total_timesteps``.
+    - 4, sample g ~ p(g): the env's ``reset`` draws the ``desired_goal``; SB3's VecEnv resets an env when its episode
+      ends (inside ``env.step`` in ``OffPolicyAlgorithm.collect_rollouts``; the first reset is in ``_setup_learn``).
+    - 4, execute pi_k: ``GCSL._sample_action`` <- ``OffPolicyAlgorithm.collect_rollouts`` (uniformly random bins
+      for the first ``random_exploration_steps``, then ``GCSLPolicy.act`` with ``exploration_alpha`` /
+      ``exploration_epsilon``).
+    - 5, log the trajectory: ``GCSLReplayBuffer.add`` <- ``GCSL._store_transition`` <-
+      ``OffPolicyAlgorithm.collect_rollouts``, one step of every env per call; an episode becomes sampleable at its
+      end.
+    - 6, add the relabeled tuples (s_t, a_t, s_{t+h}, h): never materialised; ``GCSLReplayBuffer.sample`` draws them
+      on the fly, uniformly over all stored (t, h) pairs (``GCSLReplayBuffer._sample_pairs``) <- ``GCSL.train``.
+    - 7, maximise E_D[log pi(a | s, g, h)]: ``GCSL.train`` <- ``OffPolicyAlgorithm.learn`` after each collection,
+      ``gradient_steps`` Adam steps on the cross-entropy of minibatches from D.
+
     :param policy: the policy model to use (``"MultiInputPolicy"`` or a ``GCSLPolicy`` subclass)
     :param env: the goal-conditioned env (Dict observation {observation, achieved_goal, desired_goal}),
         or its registered id
