@@ -35,6 +35,24 @@ class GCSLReplayBufferSamples(NamedTuple):
     weights: th.Tensor
 
 
+class GCSLNextSamples(NamedTuple):
+    """
+    The next state s_{t+1} of each tuple (s_t, a_t, g, h) of a batch, under the same relabeled goal g
+    (``GCSLReplayBuffer.sample_with_next``).
+
+    :param observations: observation dict at time t+1 with g in ``desired_goal`` (normalized as the batch is); at an
+        episode's last step, which has no stored s_{t+1}, it holds another row's entries: mask it with ``has_next``
+    :param has_next: whether s_{t+1} is stored, i.e. t is not its episode's last step (bool tensor, shape (batch,))
+    :param achieved_goals: the achieved goal of s_{t+1} (stored for every step), unnormalized (numpy array)
+    :param goals: the relabeled goals g, unnormalized (numpy array)
+    """
+
+    observations: TensorDict
+    has_next: th.Tensor
+    achieved_goals: np.ndarray
+    goals: np.ndarray
+
+
 def _unsupported(name: str, reason: str) -> Any:
     """A method of ``HerReplayBuffer`` / ``DictReplayBuffer`` that cannot work on ``GCSLReplayBuffer``: it raises why."""
 
@@ -288,9 +306,40 @@ class GCSLReplayBuffer(HerReplayBuffer):
         :param env: VecNormalize wrapper whose observation statistics normalize the sample, if any
         :return: observations with the relabeled goal in ``desired_goal``, actions, horizons and weights
         """
+        return self._get_pair_samples(*self._sample_pairs(batch_size), env)
+
+    def sample_with_next(
+        self, batch_size: int, env: VecNormalize | None = None
+    ) -> tuple[GCSLReplayBufferSamples, GCSLNextSamples]:
+        """
+        Sample relabeled tuples as ``sample`` does, together with the next state s_{t+1} of each tuple's transition
+        under the same relabeled goal, for algorithms that bootstrap a goal-conditioned value (``sb3_gcsl.WGCSL``).
+        s_{t+1} is the stored observation one row later in the same env column; an episode's last step has none stored
+        (only its achieved goal is): there ``has_next`` is False and the next observation is meaningless.
+
+        :param batch_size: number of tuples
+        :param env: VecNormalize wrapper whose observation statistics normalize both observation dicts, if any
+        :return: the samples, and their next states
+        """
         rows, env_indices, horizons = self._sample_pairs(batch_size)
+        goals = self._relabeled_goals(rows, env_indices, horizons)
+        next_rows = (rows + 1) % self.buffer_size
+        next_observations = {key: values[next_rows, env_indices] for key, values in self.observations.items()}
+        next_observations["desired_goal"] = goals
+        next_observations = self._normalize_obs(next_observations, env)  # type: ignore[assignment]
+        return self._get_pair_samples(rows, env_indices, horizons, env), GCSLNextSamples(
+            observations={key: self.to_torch(values, copy=False) for key, values in next_observations.items()},
+            has_next=self.to_torch(self.steps_to_end[rows, env_indices] > 1, copy=False),
+            achieved_goals=self.next_achieved_goals[rows, env_indices],
+            goals=goals,
+        )
+
+    def _get_pair_samples(
+        self, rows: np.ndarray, env_indices: np.ndarray, horizons: np.ndarray, env: VecNormalize | None
+    ) -> GCSLReplayBufferSamples:
+        """The relabeled tuples of the pairs drawn by ``_sample_pairs`` (arguments and result as in ``sample``)."""
         observations = {key: values[rows, env_indices] for key, values in self.observations.items()}
-        observations["desired_goal"] = self.next_achieved_goals[(rows + horizons - 1) % self.buffer_size, env_indices]
+        observations["desired_goal"] = self._relabeled_goals(rows, env_indices, horizons)
         observations = self._normalize_obs(observations, env)  # type: ignore[assignment]
         # Fancy indexing already made fresh arrays: no second copy
         return GCSLReplayBufferSamples(
@@ -299,6 +348,10 @@ class GCSLReplayBuffer(HerReplayBuffer):
             horizons=self.to_torch(horizons, copy=False),
             weights=self.to_torch(self.relabel_weights(horizons), copy=False),
         )
+
+    def _relabeled_goals(self, rows: np.ndarray, env_indices: np.ndarray, horizons: np.ndarray) -> np.ndarray:
+        """The goal of each pair, unnormalized: the achieved goal h steps after s_t (the next achieved goal of step t+h-1)."""
+        return self.next_achieved_goals[(rows + horizons - 1) % self.buffer_size, env_indices]
 
     def relabel_weights(self, horizons: np.ndarray) -> np.ndarray:
         """
