@@ -1,9 +1,14 @@
-# TD3 + HER, the paper's off-policy baseline (Appendix A.2): python -m rl_zoo3.train --algo td3 --env ENV_ID -conf zoo_hyperparams/td3.yml
-# HerReplayBuffer relabels with 'future' goals (4 per transition) and recomputes the env's sparse reward with its
-# vectorised compute_reward; actor and critics use GCSL's [400, 300] MLP; same budgets as gcsl.yml.
-# Not for GoalLunarLander-v0 (discrete actions). gamma 0.98 and normal action noise 0.2 as in the HER paper.
+# TD3-HER as the paper describes it (Appendix A.2; Figure 3's "TD3-HER (paper)"):
+#   python -m rl_zoo3.train --algo td3 --env ENV_ID --gym-packages sb3_gcsl.envs -conf zoo_hyperparams/td3.yml
+# sb3_gcsl.baselines.PaperHerReplayBuffer relabels every sampled transition with the commanded goal (p 0.1), its own
+# next achieved goal s' (p 0.5, reward 1 and terminal) or a later achieved goal of the episode (p 0.4), reward 0
+# otherwise. rl_zoo3 evals replay_buffer_class in rl_zoo3.exp_manager, where a dotted name is undefined but
+# get_class_by_name (rl_zoo3.utils) is imported: hence the call. SB3's own HER (future goals, the env's 0/-1 reward)
+# is zoo_hyperparams/td3_sb3her.yml, the same hyperparameters otherwise (tests/test_baselines.py checks that).
+# Actor and critics use GCSL's [400, 300] MLP; same budgets as gcsl.yml. gamma 0.98 and normal action noise 0.2 as
+# in the HER paper. Not for GoalLunarLander-v0 (discrete actions).
 
-GoalFourRooms-v0: &td3-her
+GoalFourRooms-v0: &td3-paper-her
   n_timesteps: !!float 2e5
   policy: MultiInputPolicy
   learning_rate: !!float 1e-3
@@ -13,28 +18,28 @@ GoalFourRooms-v0: &td3-her
   learning_starts: 1000
   noise_type: normal
   noise_std: 0.2
-  replay_buffer_class: HerReplayBuffer
-  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  replay_buffer_class: "get_class_by_name('sb3_gcsl.baselines.PaperHerReplayBuffer')"
+  replay_buffer_kwargs: "dict(original_goal_prob=0.1, next_goal_prob=0.5, future_goal_prob=0.4)"
   policy_kwargs: "dict(net_arch=[400, 300])"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
 GoalPusher-v0:
-  <<: *td3-her
+  <<: *td3-paper-her
   n_timesteps: !!float 1e6
 
 GoalLunarLanderContinuous-v0:
-  <<: *td3-her
+  <<: *td3-paper-her
 
 FetchReach-v4:
-  <<: *td3-her
+  <<: *td3-paper-her
   n_timesteps: !!float 5e4
 
 FetchPush-v4:
-  <<: *td3-her
+  <<: *td3-paper-her
   n_timesteps: !!float 1e6
 
 PointMaze_UMaze-v3:
-  <<: *td3-her
+  <<: *td3-paper-her
   n_timesteps: !!float 3e5
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper

@@ -1,0 +1,232 @@
+"""The paper's TD3-HER relabeling (Appendix A.2): ``sb3_gcsl.baselines.PaperHerReplayBuffer``."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from gymnasium import spaces
+from stable_baselines3 import TD3, HerReplayBuffer
+
+import sb3_gcsl.envs  # noqa: F401  (registers GoalFourRooms-v0)
+from sb3_gcsl.baselines import FUTURE_GOAL, NEXT_GOAL, ORIGINAL_GOAL, PaperHerReplayBuffer
+
+CONF_DIR = Path(__file__).resolve().parents[1] / "zoo_hyperparams"
+# Synthetic transitions whose goals say where they come from: step t of episode k achieves k * STRIDE + t (the
+# reset state is t = 0, so the transition's s' is k * STRIDE + t + 1) and commands the goal -(k + 1)
+STRIDE = 100
+SPACE = spaces.Dict({key: spaces.Box(-1e6, 1e6, (1,), np.float32) for key in ("observation", "achieved_goal", "desired_goal")})
+
+
+def _obs(episodes: np.ndarray, steps: np.ndarray) -> dict[str, np.ndarray]:
+    achieved = (episodes * STRIDE + steps).astype(np.float32)[:, None]
+    return {"observation": achieved, "achieved_goal": achieved, "desired_goal": -(episodes + 1.0).astype(np.float32)[:, None]}
+
+
+def _filled_buffer(
+    lengths: list[list[int]], buffer_size: int = 10_000, terminated: int | None = None, **kwargs
+) -> PaperHerReplayBuffer:
+    """
+    A buffer holding, in env column c, episodes of the lengths ``lengths[c]`` (ids unique across columns).
+    Episodes end on a time limit, except episode ``terminated``, which the env terminates.
+    """
+    n_envs = len(lengths)
+    buffer = PaperHerReplayBuffer(buffer_size, SPACE, spaces.Box(-1, 1, (1,), np.float32), n_envs=n_envs, **kwargs)
+    # Episode ids: column c's i-th episode is c * 1000 + i; a column that has finished its episodes keeps adding
+    # steps of one more episode, which never ends
+    episode, step = [0] * n_envs, [0] * n_envs
+    while any(episode[c] < len(lengths[c]) for c in range(n_envs)):
+        ids = np.array([c * 1000 + episode[c] for c in range(n_envs)])
+        steps = np.array(step)
+        done = np.zeros(n_envs, dtype=bool)
+        infos = []
+        for c in range(n_envs):
+            done[c] = episode[c] < len(lengths[c]) and step[c] + 1 == lengths[c][episode[c]]
+            infos.append({"TimeLimit.truncated": bool(done[c] and ids[c] != terminated)})
+        buffer.add(_obs(ids, steps), _obs(ids, steps + 1), np.zeros((n_envs, 1)), np.zeros(n_envs), done, infos)
+        for c in range(n_envs):
+            step[c] = 0 if done[c] else step[c] + 1
+            episode[c] += done[c]
+    return buffer
+
+
+def _decode(samples) -> dict[str, np.ndarray]:
+    """Episode id and step of each sampled transition, and what its new goal is."""
+    obs, next_obs = samples.observations, samples.next_observations
+    state = obs["achieved_goal"].numpy()[:, 0].round().astype(int)
+    next_state = next_obs["achieved_goal"].numpy()[:, 0].round().astype(int)
+    goal = obs["desired_goal"].numpy()[:, 0].round().astype(int)
+    assert np.array_equal(goal, next_obs["desired_goal"].numpy()[:, 0].round().astype(int))
+    kind = np.where(goal < 0, ORIGINAL_GOAL, np.where(goal == next_state, NEXT_GOAL, FUTURE_GOAL))
+    return {
+        "episode": state // STRIDE,
+        "step": state % STRIDE,
+        "next_state": next_state,
+        "goal": goal,
+        "kind": kind,
+        "reward": samples.rewards.numpy()[:, 0],
+        "done": samples.dones.numpy()[:, 0],
+    }
+
+
+def _within_binomial_bounds(count: int, n: int, p: float, z: float = 5.0) -> bool:
+    return abs(count - n * p) <= z * np.sqrt(n * p * (1 - p)) + 1e-9
+
+
+@pytest.mark.parametrize("probs", [(0.1, 0.5, 0.4), (0.3, 0.2, 0.5), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)])
+def test_mixture_proportions(probs):
+    lengths = [[1, 5, 50, 7, 3, 50, 2], [50, 4, 9, 1, 50]]
+    buffer = _filled_buffer(lengths, original_goal_prob=probs[0], next_goal_prob=probs[1], future_goal_prob=probs[2])
+    np.random.seed(0)
+    n = 100_000
+    decoded = _decode(buffer.sample(n))
+    # The last transition of an episode has no later state: its future draws become next-goal relabels
+    n_valid = sum(map(sum, lengths))
+    last_share = sum(map(len, lengths)) / n_valid
+    expected = {
+        ORIGINAL_GOAL: probs[0],
+        NEXT_GOAL: probs[1] + probs[2] * last_share,
+        FUTURE_GOAL: probs[2] * (1 - last_share),
+    }
+    counts = np.bincount(decoded["kind"], minlength=3)
+    for kind, p in expected.items():
+        assert _within_binomial_bounds(counts[kind], n, p), (kind, counts / n, expected)
+    # Transitions are drawn uniformly over the stored ones (no episode is favoured)
+    short_episode = decoded["episode"] == 1000 + 3  # one transition out of n_valid
+    assert _within_binomial_bounds(short_episode.sum(), n, 1 / n_valid)
+
+
+def test_paper_defaults():
+    buffer = PaperHerReplayBuffer(10, SPACE, spaces.Box(-1, 1, (1,)))
+    assert (buffer.original_goal_prob, buffer.next_goal_prob, buffer.future_goal_prob) == (0.1, 0.5, 0.4)
+    assert isinstance(buffer, HerReplayBuffer)
+
+
+def test_reward_and_termination_rule():
+    # Episode 1003 (column 0) ends with a true termination, the others on a time limit
+    buffer = _filled_buffer([[6, 3, 8, 4], [5, 7]], terminated=3)
+    np.random.seed(1)
+    decoded = _decode(buffer.sample(20_000))
+    reached = decoded["kind"] == NEXT_GOAL
+    assert np.array_equal(decoded["reward"], reached.astype(np.float32))
+    ends_terminated = (decoded["episode"] == 3) & (decoded["step"] == 3)
+    assert np.array_equal(decoded["done"], (reached | ends_terminated).astype(np.float32))
+    # The terminating transition is terminal with every goal, but rewarded only for g' = s'
+    assert set(decoded["kind"][ends_terminated]) == {ORIGINAL_GOAL, NEXT_GOAL}
+    assert set(decoded["reward"][ends_terminated & ~reached]) == {0.0}
+    # Time-limit ends are not terminal unless relabeled with s'
+    time_limit_ends = (decoded["episode"] == 1) & (decoded["step"] == 2)
+    assert set(decoded["done"][time_limit_ends & ~reached]) == {0.0}
+
+
+@pytest.mark.parametrize("buffer_size", [10_000, 37])
+def test_relabels_within_the_same_episode(buffer_size):
+    # With 37 rows the buffer wraps around: overwritten episodes are not sampled, and episodes straddle the end
+    lengths = [[6, 13, 9, 11, 4, 8, 12, 5], [10, 3, 14, 7, 9, 6, 13, 2]]
+    buffer = _filled_buffer(lengths, buffer_size=buffer_size)
+    np.random.seed(2)
+    decoded = _decode(buffer.sample(20_000))
+    episode_lengths = {c * 1000 + i: length for c, column in enumerate(lengths) for i, length in enumerate(column)}
+    future = decoded["kind"] == FUTURE_GOAL
+    assert future.any()
+    goal_episode, goal_step = decoded["goal"][future] // STRIDE, decoded["goal"][future] % STRIDE
+    assert np.array_equal(goal_episode, decoded["episode"][future])
+    # Strictly later than s', and a state of the episode (at most its final state)
+    assert np.all(goal_step > decoded["step"][future] + 1)
+    assert np.all(goal_step <= [episode_lengths[e] for e in goal_episode])
+    # Every later state can be drawn: from the first step of a long episode, all of s_2 ... s_T appear
+    first_of_long = future & (decoded["episode"] == 1000 + 2) & (decoded["step"] == 0)
+    if buffer_size > 1000:
+        assert set(decoded["goal"][first_of_long] % STRIDE) == set(range(2, 15))
+    # Only finished episodes are sampled: the unfinished ones at the end of each column never are
+    sampled_steps = {(e, s) for e, s in zip(decoded["episode"], decoded["step"], strict=True)}
+    assert all(s < episode_lengths[e] for e, s in sampled_steps)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"original_goal_prob": -0.1, "next_goal_prob": 0.7}, "original_goal_prob must be a non-negative"),
+        ({"future_goal_prob": float("nan")}, "future_goal_prob must be a non-negative"),
+        ({"next_goal_prob": 0.6}, "must be 1"),
+        ({"original_goal_prob": 0.0, "next_goal_prob": 0.0, "future_goal_prob": 0.0}, "must be 1"),
+    ],
+)
+def test_bad_probabilities(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        PaperHerReplayBuffer(10, SPACE, spaces.Box(-1, 1, (1,)), **kwargs)
+
+
+def test_bad_observation_space():
+    with pytest.raises(ValueError, match="Dict observation space with achieved_goal and desired_goal"):
+        PaperHerReplayBuffer(10, spaces.Box(-1, 1, (3,)), spaces.Box(-1, 1, (1,)))
+    mismatched = spaces.Dict({"achieved_goal": spaces.Box(-1, 1, (2,)), "desired_goal": spaces.Box(-1, 1, (3,))})
+    with pytest.raises(ValueError, match="the same shape"):
+        PaperHerReplayBuffer(10, mismatched, spaces.Box(-1, 1, (1,)))
+
+
+def test_td3_on_four_rooms(tmp_path):
+    env = gym.make("GoalFourRooms-v0")
+    model = TD3(
+        "MultiInputPolicy",
+        env,
+        buffer_size=1_000,
+        learning_starts=100,
+        batch_size=64,
+        replay_buffer_class=PaperHerReplayBuffer,
+        replay_buffer_kwargs=dict(next_goal_prob=0.6, future_goal_prob=0.3),
+        policy_kwargs=dict(net_arch=[32]),
+        seed=0,
+    )
+    model.learn(300)
+    assert isinstance(model.replay_buffer, PaperHerReplayBuffer) and model.replay_buffer.next_goal_prob == 0.6
+    assert model.replay_buffer.pos == 300
+    # Save, load with the replay buffer, continue
+    model.save(tmp_path / "td3")
+    model.save_replay_buffer(tmp_path / "buffer")
+    loaded = TD3.load(tmp_path / "td3", env=env)
+    loaded.load_replay_buffer(tmp_path / "buffer")
+    assert isinstance(loaded.replay_buffer, PaperHerReplayBuffer) and loaded.replay_buffer.future_goal_prob == 0.3
+    loaded.learn(100, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 400 and loaded.replay_buffer.pos == 400
+
+
+def test_zoo_td3_yml_uses_the_paper_buffer(tmp_path):
+    # rl_zoo3 evals the replay_buffer_class string in rl_zoo3.exp_manager, where get_class_by_name is imported
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "td3", "--env", "GoalFourRooms-v0", "--gym-packages",
+        "sb3_gcsl.envs", "-conf", str(CONF_DIR / "td3.yml"), "-n", "200", "--seed", "0", "--num-threads", "1",
+        "--eval-freq", "-1", "--save-replay-buffer", "-params", "learning_starts:100", "batch_size:32",
+    ]  # fmt: skip
+    result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    run_dir = tmp_path / "logs" / "td3" / "GoalFourRooms-v0_1"
+    with open(run_dir / "GoalFourRooms-v0" / "config.yml") as config_file:
+        config = dict(yaml.load(config_file, Loader=yaml.UnsafeLoader))
+    assert "sb3_gcsl.baselines.PaperHerReplayBuffer" in config["replay_buffer_class"]
+    model = TD3.load(run_dir / "GoalFourRooms-v0.zip", env=gym.make("GoalFourRooms-v0"))
+    model.load_replay_buffer(run_dir / "replay_buffer.pkl")
+    assert type(model.replay_buffer) is PaperHerReplayBuffer and model.replay_buffer.pos == 200
+    # rl_zoo3.enjoy passes the env at load time (it looks for "HerReplayBuffer" in the saved class string)
+    enjoy = [
+        sys.executable, "-m", "rl_zoo3.enjoy", "--algo", "td3", "--env", "GoalFourRooms-v0", "--gym-packages",
+        "sb3_gcsl.envs", "-f", "logs", "--exp-id", "1", "-n", "60", "--no-render", "--num-threads", "1",
+    ]  # fmt: skip
+    result = subprocess.run(enjoy, cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+
+
+def test_td3_ymls_differ_only_in_the_replay_buffer():
+    with open(CONF_DIR / "td3.yml") as paper_file, open(CONF_DIR / "td3_sb3her.yml") as sb3_file:
+        paper, sb3_her = yaml.safe_load(paper_file), yaml.safe_load(sb3_file)
+    assert paper.keys() == sb3_her.keys()
+    buffer_keys = {"replay_buffer_class", "replay_buffer_kwargs"}
+    for env_id, entry in paper.items():
+        assert entry["replay_buffer_class"] == "get_class_by_name('sb3_gcsl.baselines.PaperHerReplayBuffer')", env_id
+        assert sb3_her[env_id]["replay_buffer_class"] == "HerReplayBuffer", env_id
+        assert {k: v for k, v in entry.items() if k not in buffer_keys} == {
+            k: v for k, v in sb3_her[env_id].items() if k not in buffer_keys
+        }, env_id
