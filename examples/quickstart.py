@@ -1,15 +1,24 @@
-"""The README's snippet: train GCSL on a gymnasium-robotics goal env, save, load, act."""
+"""The README's snippet: train GCSL on a gymnasium-robotics goal env, save, load, act.
+
+Usage: ``python examples/quickstart.py [--timesteps 30000]``; logs to ``runs/`` (``tensorboard --logdir runs``).
+"""
+
+import argparse
 
 import gymnasium as gym
 import gymnasium_robotics
 
 from sb3_gcsl import GCSL
 
+parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+parser.add_argument("--timesteps", type=int, default=30_000, help="env steps of training")
+args = parser.parse_args()
+
 gym.register_envs(gymnasium_robotics)
 
 env = gym.make("FetchReach-v4")  # any env with Dict obs: observation / achieved_goal / desired_goal
 model = GCSL("MultiInputPolicy", env, verbose=1, tensorboard_log="runs")
-model.learn(30_000, progress_bar=True)
+model.learn(args.timesteps, progress_bar=True)
 model.save("gcsl_reach")
 
 model = GCSL.load("gcsl_reach", env=env)
