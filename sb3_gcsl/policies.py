@@ -14,6 +14,8 @@ from torch import nn
 
 from sb3_gcsl.common.discretization import ActionDiscretizer
 
+HORIZON_ENCODINGS = ("scalar", "thermometer")
+
 
 class GCSLPolicy(BasePolicy):
     """
@@ -36,7 +38,9 @@ class GCSLPolicy(BasePolicy):
     :param n_bins: bins per Box action dimension: an int or one int per dimension (authors: 3)
     :param discretization: ``"joint"``, ``"factorized"`` or ``"auto"`` (see ``ActionDiscretizer``)
     :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
-    :param horizon_conditioned: feed the remaining horizon h / max_horizon as an input (the paper's time-varying policy)
+    :param horizon_conditioned: feed the remaining horizon h as an input (the paper's time-varying policy)
+    :param horizon_encoding: how h enters the network: ``"scalar"`` (h / max_horizon) or ``"thermometer"`` (the
+        authors' "reverse temperature" encoding, a 0/1 vector of length max_horizon whose entry i is 1[i >= h])
     :param max_horizon: episode length T; required when ``horizon_conditioned`` (GCSL fills it from the env's time limit)
     :param features_extractor_class: features extractor for the observation dict
     :param features_extractor_kwargs: keyword arguments of the features extractor
@@ -58,6 +62,7 @@ class GCSLPolicy(BasePolicy):
         max_joint_actions: int = 100,
         horizon_conditioned: bool = False,
         max_horizon: int | None = None,
+        horizon_encoding: str = "scalar",
         features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor,
         features_extractor_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = True,
@@ -79,6 +84,8 @@ class GCSLPolicy(BasePolicy):
                 f"horizon_conditioned=True needs max_horizon, the episode length, as an int >= 1 (got {max_horizon!r}). "
                 "Use an env with a TimeLimit or pass policy_kwargs=dict(max_horizon=...)."
             )
+        if horizon_encoding not in HORIZON_ENCODINGS:
+            raise ValueError(f"horizon_encoding must be one of {HORIZON_ENCODINGS}, got {horizon_encoding!r}.")
         if net_arch is not None and not all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in net_arch):
             raise ValueError(f"net_arch must be a list of positive layer sizes such as [400, 300], got {net_arch!r}.")
         self.net_arch = [400, 300] if net_arch is None else list(net_arch)
@@ -88,13 +95,15 @@ class GCSLPolicy(BasePolicy):
         self.max_joint_actions = max_joint_actions
         self.horizon_conditioned = horizon_conditioned
         self.max_horizon = max_horizon
+        self.horizon_encoding = horizon_encoding
         self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
         # predict's own per-env step count and last goals, for loops that pass no state (horizon-conditioned only)
         self._counted_steps: np.ndarray | None = None
         self._counted_goals: np.ndarray | None = None
 
         self.features_extractor = self.make_features_extractor()
-        input_dim = self.features_extractor.features_dim + int(horizon_conditioned)
+        horizon_dim = (1 if horizon_encoding == "scalar" else max_horizon) if horizon_conditioned else 0
+        input_dim = self.features_extractor.features_dim + horizon_dim  # type: ignore[operator]
         self.logits_net = nn.Sequential(*create_mlp(input_dim, self.discretizer.n_logits, self.net_arch, activation_fn))
         optimizer_kwargs = dict(self.optimizer_kwargs)
         if "fused" not in optimizer_kwargs and "foreach" in inspect.signature(self.optimizer_class).parameters:
@@ -113,6 +122,7 @@ class GCSLPolicy(BasePolicy):
             max_joint_actions=self.max_joint_actions,
             horizon_conditioned=self.horizon_conditioned,
             max_horizon=self.max_horizon,
+            horizon_encoding=self.horizon_encoding,
             features_extractor_class=self.features_extractor_class,
             features_extractor_kwargs=self.features_extractor_kwargs,
             normalize_images=self.normalize_images,
@@ -131,8 +141,18 @@ class GCSLPolicy(BasePolicy):
         if self.horizon_conditioned:
             if horizons is None:
                 raise ValueError("This policy is horizon-conditioned: pass the remaining horizons.")
-            features = th.cat((features, horizons.float().reshape(-1, 1) / self.max_horizon), dim=1)
+            features = th.cat((features, self.encode_horizons(horizons)), dim=1)
         return self.logits_net(features)
+
+    def encode_horizons(self, horizons: th.Tensor) -> th.Tensor:
+        """
+        :param horizons: remaining horizons h, shape (batch,)
+        :return: the network input for them, shape (batch, 1) or (batch, max_horizon) (see ``horizon_encoding``)
+        """
+        horizons = horizons.float().reshape(-1, 1)
+        if self.horizon_encoding == "scalar":
+            return horizons / self.max_horizon
+        return (th.arange(self.max_horizon, device=horizons.device) >= horizons).float()  # type: ignore[arg-type]
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         if self.horizon_conditioned:

@@ -112,3 +112,20 @@ def test_readme_loop_matches_evaluate_goal_policy():
             obs, _ = env.reset()
     assert successes == expected["successes"].tolist()
     assert np.allclose(distances, expected["final_distances"])
+
+
+def test_thermometer_horizon_encoding(tmp_path):
+    """The authors' "reverse temperature" encoding: entry i of a max_horizon-long 0/1 vector is 1[i >= h]."""
+    kwargs = {**HORIZON_KWARGS, "policy_kwargs": dict(horizon_conditioned=True, horizon_encoding="thermometer", net_arch=[32])}
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **kwargs).learn(100)
+    encoded = model.policy.encode_horizons(th.tensor([1, 5, 20]))
+    assert encoded.shape == (3, 20)
+    assert encoded.sum(dim=1).tolist() == [19, 15, 0]
+    assert encoded[1, :5].sum() == 0 and encoded[1, 5:].all()
+    model.save(tmp_path / "model")
+    loaded = GCSL.load(tmp_path / "model")
+    assert loaded.policy.horizon_encoding == "thermometer"
+    obs = gym.make("PointGoal-v0").reset(seed=0)[0]
+    assert np.array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
+    with pytest.raises(ValueError, match="horizon_encoding must be one of"):
+        GCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(horizon_conditioned=True, horizon_encoding="onehot"))
