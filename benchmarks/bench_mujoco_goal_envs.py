@@ -12,9 +12,9 @@ Usage::
 """
 
 import argparse
-import time
 
 import gymnasium as gym
+from common import policy_success_rate, steps_per_second
 
 from sb3_gcsl.envs import GOAL_ENV_HORIZON  # importing sb3_gcsl.envs registers the ids
 from sb3_gcsl.envs.scripted import FourRoomsScriptedPolicy, PusherScriptedPolicy, ScriptedGoalPolicy
@@ -23,36 +23,6 @@ CONTROLLERS: dict[str, ScriptedGoalPolicy] = {
     "GoalFourRooms-v0": FourRoomsScriptedPolicy(),
     "GoalPusher-v0": PusherScriptedPolicy(),
 }
-
-
-def success_rate(env_id: str, policy: ScriptedGoalPolicy | None, n_episodes: int) -> float:
-    """Fraction of episodes whose last step is a success; ``policy=None`` means uniform random actions."""
-    env = gym.make(env_id)
-    env.action_space.seed(0)
-    successes = 0
-    for episode in range(n_episodes):
-        obs, _ = env.reset(seed=episode)
-        done = False
-        while not done:
-            action = env.action_space.sample() if policy is None else policy.predict(obs)[0]
-            obs, _, terminated, truncated, info = env.step(action)
-            done = terminated or truncated
-        successes += info["is_success"]
-    env.close()
-    return successes / n_episodes
-
-
-def steps_per_second(env: gym.Env, n_steps: int) -> float:
-    """Random-action steps per second, with a reset every 50 steps (the resets count in the time)."""
-    env.reset(seed=0)
-    env.action_space.seed(0)
-    actions = [env.action_space.sample() for _ in range(n_steps)]
-    start = time.perf_counter()
-    for step, action in enumerate(actions, start=1):
-        env.step(action)
-        if step % GOAL_ENV_HORIZON == 0:
-            env.reset()
-    return n_steps / (time.perf_counter() - start)
 
 
 def main() -> None:
@@ -64,12 +34,13 @@ def main() -> None:
     print("| env | random success | scripted success | raw steps/s | gym.make steps/s |")
     print("| --- | --- | --- | --- | --- |")
     for env_id, controller in CONTROLLERS.items():
-        random_rate = success_rate(env_id, None, args.episodes)
-        scripted_rate = success_rate(env_id, controller, args.episodes)
-        wrapped = gym.make(env_id)
-        raw_speed = steps_per_second(wrapped.unwrapped, args.steps)
-        wrapped_speed = steps_per_second(wrapped, args.steps)
-        wrapped.close()
+        env = gym.make(env_id)
+        random_rate = policy_success_rate(env, None, args.episodes)
+        scripted_rate = policy_success_rate(env, controller, args.episodes)
+        # The raw env has no time limit: steps_per_second resets it every horizon
+        raw_speed = steps_per_second(env.unwrapped, args.steps, GOAL_ENV_HORIZON)
+        wrapped_speed = steps_per_second(env, args.steps, GOAL_ENV_HORIZON)
+        env.close()
         print(f"| {env_id} | {random_rate:.3f} | {scripted_rate:.3f} | {raw_speed:,.0f} | {wrapped_speed:,.0f} |")
     print(f"\n{args.episodes} episodes (seeds 0..{args.episodes - 1}) per success rate; {args.steps} random steps per speed.")
 

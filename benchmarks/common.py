@@ -1,16 +1,31 @@
-"""Setup shared by the benchmark scripts: the machine description, medians, a markdown table and CSV output."""
+"""
+The toolkit of the benchmark scripts: the machine, tables and CSV files, zoo runs and the paper's evaluation.
+
+Importing it loads neither torch nor gymnasium (``plot_figure3.py`` imports ``figure3.py``, which imports this): the
+functions that need them import them.
+"""
 
 import csv
 import os
 import platform
-from collections.abc import Sequence
+import subprocess
+import sys
+import time
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch as th
 
-RESULTS_DIR = Path(__file__).resolve().parent / "results"
+REPO = Path(__file__).resolve().parents[1]
+RESULTS_DIR = REPO / "benchmarks" / "results"
+# Evaluation episodes use seeds disjoint from the training seeds: the evaluation env of training seed S is reset
+# first with EVAL_SEED_OFFSET + S (the zoo seeds its training env with --seed S)
+EVAL_SEED_OFFSET = 1000
+EVAL_EPISODES = 50
+
+
+# The machine
 
 
 def cpu_model() -> str:
@@ -22,19 +37,34 @@ def cpu_model() -> str:
                     return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return platform.processor() or "unknown"
+    return platform.processor() or "unknown CPU"
+
+
+def usable_cores() -> int:
+    """The number of cores this process may run on (what ``nproc`` prints)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def describe_machine() -> str:
+    """:return: ``"<CPU model>, nproc = N"``, for result files"""
+    return f"{cpu_model()}, nproc = {usable_cores()}"
 
 
 def machine_info() -> dict[str, Any]:
     """CPU count and model, the 1-minute load average, torch's intra-op thread count and library versions."""
+    import torch as th
+
     return {
-        "nproc": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count(),
+        "nproc": usable_cores(),
         "cpu": cpu_model(),
         "loadavg_1min": round(os.getloadavg()[0], 2),
         "torch_threads": th.get_num_threads(),
         "torch": th.__version__,
         "python": platform.python_version(),
     }
+
+
+# Numbers, tables and CSV files
 
 
 def median(values: Sequence[float]) -> float:
@@ -62,18 +92,253 @@ def print_table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> None:
         print("| " + " | ".join(format_value(row[column]) for column in columns) + " |")
 
 
-def write_csv(rows: Sequence[dict[str, Any]], name: str) -> Path:
+def write_csv(
+    rows: Iterable[dict[str, Any]], path: Path | str, columns: Sequence[str] | None = None, append: bool = False
+) -> Path:
     """
-    Write rows to ``benchmarks/results/<name>``; every row must have the keys of the first one.
+    Write rows to a CSV file (its folder is created).
 
-    :param rows: one dict per row
-    :param name: file name
+    :param rows: one dict per row, with the keys of ``columns``
+    :param path: the file
+    :param columns: the columns in order (default: the keys of the first row)
+    :param append: add the rows to the file (the header only if the file is new) instead of rewriting it
     :return: the path written
     """
-    RESULTS_DIR.mkdir(exist_ok=True)
-    path = RESULTS_DIR / name
-    with open(path, "w", newline="") as file:
-        writer = csv.DictWriter(file, fieldnames=list(rows[0]))
-        writer.writeheader()
+    rows, path = list(rows), Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    new_file = not (append and path.is_file())
+    with open(path, "a" if append else "w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=list(columns or rows[0]))
+        if new_file:
+            writer.writeheader()
         writer.writerows(rows)
     return path
+
+
+def success_rate(successes: Iterable[Any]) -> float:
+    """:return: the fraction of true values (``"True"`` strings count, as in ``monitor.csv``)"""
+    return float(np.mean([success in (True, "True", 1) for success in successes]))
+
+
+# The RL Zoo
+
+
+def load_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
+    """
+    :param algo: zoo algorithm name
+    :return: the entries of ``zoo_hyperparams/<algo>.yml`` by env id
+    """
+    import yaml
+
+    with open(REPO / "zoo_hyperparams" / f"{algo}.yml") as file:
+        return yaml.safe_load(file)
+
+
+# Warm-up hyperparameters scaled down with small budgets: name -> the divisor of the budget they are capped at
+WARMUP_FRACTIONS = {"random_exploration_steps": 10, "learning_starts": 20}
+
+
+def warmup_overrides(hyperparams: dict[str, Any], timesteps: int) -> tuple[tuple[str, int], ...]:
+    """
+    Warm-up settings capped to a fraction of a small budget, which they would otherwise take whole:
+    ``random_exploration_steps = min(file value, timesteps // 10)`` and ``learning_starts = min(file value,
+    timesteps // 20)``.
+
+    :param hyperparams: the hyperparameter file's entry for the run
+    :param timesteps: training budget
+    :return: ``(name, value)`` for every warm-up setting that the budget lowers
+    """
+    overrides = []
+    for name, divisor in WARMUP_FRACTIONS.items():
+        if name in hyperparams and timesteps // divisor < hyperparams[name]:
+            overrides.append((name, timesteps // divisor))
+    return tuple(overrides)
+
+
+def zoo_train_command(
+    algo: str,
+    env_id: str,
+    seed: int,
+    timesteps: int,
+    log_folder: Path | str,
+    params: Sequence[tuple[str, Any]] = (),
+    extra: Sequence[str] = (),
+) -> list[str]:
+    """
+    The ``python -m rl_zoo3.train`` command line of a run, as a user types it (from the repository root): the
+    shipped hyperparameter file, one thread, the zoo's own evaluation off (the paper's protocol is
+    :func:`evaluate_checkpoint`).
+
+    :param algo: zoo algorithm name
+    :param env_id: environment id
+    :param seed: random seed
+    :param timesteps: training budget
+    :param log_folder: the zoo's ``-f`` folder
+    :param params: ``-params`` overrides of the hyperparameter file, as ``(name, value)``
+    :param extra: more zoo options, placed after ``-n`` (e.g. ``("--save-freq", "1000")``)
+    :return: the command, starting with ``python``
+    """
+    command = [
+        "python", "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", "sb3_gcsl.envs",
+        "-conf", f"zoo_hyperparams/{algo}.yml", "--seed", str(seed), "-n", str(timesteps), *extra,
+        "--eval-freq", "-1", "--num-threads", "1", "-f", str(log_folder),
+    ]  # fmt: skip
+    if params:
+        command += ["-params", *(f"{name}:{value}" for name, value in params)]
+    return command
+
+
+def run_zoo(command: Sequence[str], log_path: Path | str | None = None) -> float:
+    """
+    Run a zoo command line (from :func:`zoo_train_command`) with this interpreter, in the repository root, with one
+    OpenMP thread; raise ``CalledProcessError`` if it fails.
+
+    :param command: the command, starting with ``python``
+    :param log_path: file for its output (discarded if None)
+    :return: the start time (epoch seconds)
+    """
+    command = [sys.executable, *command[1:]] if command[0] == "python" else list(command)
+    start = time.time()
+    env = os.environ | {"OMP_NUM_THREADS": "1"}
+    if log_path is None:
+        subprocess.run(command, check=True, cwd=REPO, stdout=subprocess.DEVNULL, env=env)
+    else:
+        with open(log_path, "w") as log_file:
+            subprocess.run(command, check=True, cwd=REPO, stdout=log_file, stderr=subprocess.STDOUT, env=env)
+    return start
+
+
+def monitor_episodes(run_dir: Path) -> list[dict[str, str]]:
+    """:return: the episodes of a zoo run's ``0.monitor.csv`` (after its JSON header line)"""
+    with open(run_dir / "0.monitor.csv") as monitor_file:
+        monitor_file.readline()
+        return list(csv.DictReader(monitor_file))
+
+
+# The paper's evaluation
+
+
+def make_eval_env(env_id: str, seed: int, **make_kwargs: Any) -> Any:
+    """
+    The evaluation env of training seed ``seed``: ``make_goal_env(env_id)``, reset with ``EVAL_SEED_OFFSET + seed``;
+    later resets (each evaluation episode) continue its random stream, so every algorithm and checkpoint of a seed
+    is evaluated on the same goals.
+
+    :param env_id: env id (``sb3_gcsl.envs`` and, for Fetch / PointMaze ids, gymnasium-robotics are registered)
+    :param seed: training seed
+    :param make_kwargs: passed to ``gym.make``
+    :return: the env
+    """
+    import gymnasium as gym
+
+    import sb3_gcsl.envs  # noqa: F401  (registers the Goal* ids)
+    from sb3_gcsl.envs.wrappers import make_goal_env
+
+    if env_id not in gym.registry:
+        import gymnasium_robotics
+
+        gym.register_envs(gymnasium_robotics)
+    env = make_goal_env(env_id, **make_kwargs)
+    env.reset(seed=EVAL_SEED_OFFSET + seed)
+    return env
+
+
+def evaluate_model(model: Any, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES) -> dict[str, Any]:
+    """
+    The paper's protocol (greedy episodes; success and distance to the goal at the last step) on :func:`make_eval_env`.
+
+    :param model: anything with SB3's ``predict``
+    :param env_id: env id
+    :param seed: training seed
+    :param n_eval_episodes: episodes
+    :return: ``evaluate_goal_policy``'s result
+    """
+    from sb3_gcsl.common.evaluation import evaluate_goal_policy
+
+    env = make_eval_env(env_id, seed)
+    try:
+        return evaluate_goal_policy(model, env, n_eval_episodes=n_eval_episodes)
+    finally:
+        env.close()
+
+
+def evaluate_checkpoint(
+    algo: str, path: Path, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES
+) -> tuple[int, dict[str, Any]]:
+    """
+    Load a model saved by the zoo (any zoo algorithm, ``gcsl`` through sb3_gcsl's import hook) and evaluate it
+    with :func:`evaluate_model`'s protocol.
+
+    :param algo: zoo algorithm name
+    :param path: the ``.zip`` file
+    :param env_id: env id
+    :param seed: training seed
+    :param n_eval_episodes: episodes
+    :return: the model's ``num_timesteps`` and ``evaluate_goal_policy``'s result
+    """
+    from rl_zoo3.utils import ALGOS
+
+    from sb3_gcsl.common.evaluation import evaluate_goal_policy
+
+    env = make_eval_env(env_id, seed)
+    try:
+        # buffer_size=1: evaluation needs no replay buffer (HerReplayBuffer models are loaded with their env)
+        model = ALGOS[algo].load(path, env=env, device="cpu", custom_objects={"buffer_size": 1})
+        return model.num_timesteps, evaluate_goal_policy(model, env, n_eval_episodes=n_eval_episodes)
+    finally:
+        env.close()
+
+
+# Scripted and random policies on the raw envs
+
+
+def policy_success_rate(env: Any, policy: Any | None, n_episodes: int, seed: int = 0) -> float:
+    """
+    Fraction of episodes whose last step is a success (``info["is_success"]``).
+
+    :param env: a goal env with a time limit
+    :param policy: anything with SB3's ``predict`` (a scripted controller), or None for uniformly random actions
+    :param n_episodes: number of episodes; episode ``i`` is reset with ``seed + i``
+    :param seed: first reset seed, and the seed of the action space
+    :return: the success rate
+    """
+    env.action_space.seed(seed)
+    successes = []
+    for episode in range(n_episodes):
+        obs, info = env.reset(seed=seed + episode)
+        done = False
+        while not done:
+            action = env.action_space.sample() if policy is None else policy.predict(obs)[0]
+            obs, _, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+        successes.append(info["is_success"])
+    return success_rate(successes)
+
+
+def steps_per_second(env: Any, n_steps: int, horizon: int, seed: int = 0) -> float:
+    """
+    Env steps per second under uniformly random actions, resetting when an episode ends or every ``horizon`` steps
+    (for an env without a time limit); the resets count in the time.
+
+    :param env: the env
+    :param n_steps: steps to time
+    :param horizon: steps between resets at the most
+    :param seed: seed of the reset and of the action space
+    :return: steps per second
+    """
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(n_steps)]
+    start = time.perf_counter()
+    for step, action in enumerate(actions, start=1):
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated or step % horizon == 0:
+            env.reset()
+    return n_steps / (time.perf_counter() - start)
+
+
+def register_test_envs() -> None:
+    """Register the test suite's small goal envs (``PointGoal-v0`` and others, ``tests/goal_envs.py``)."""
+    if str(REPO) not in sys.path:
+        sys.path.insert(0, str(REPO))  # the scripts run as files: the repository root is not on sys.path
+    import tests.goal_envs  # noqa: F401

@@ -9,13 +9,13 @@ discrete actions, which TD3 cannot take) is trained for each seed by exactly the
         [-params random_exploration_steps:R learning_starts:L]
 
 ``--save-freq`` makes the zoo save a checkpoint every ``EVAL_FREQ`` steps; each checkpoint (and the final model,
-when the budget is not a multiple of ``EVAL_FREQ``) is then evaluated with the paper's protocol,
-:func:`sb3_gcsl.common.evaluation.evaluate_goal_policy`: 50 greedy episodes, distance to the goal at the last step
-and success. The zoo's own ``EvalCallback`` (``--eval-freq``) records episode returns, not the final distance, and is
-switched off. ``wall_seconds`` is the time from the start of the training process to the checkpoint's file (zoo
-start-up included, evaluation excluded). One row per evaluation goes to ``benchmarks/results/summary.csv``, which is
-rewritten after every finished run, so an interrupted benchmark keeps what it has. A run whose folder already holds
-its final model is evaluated again without training.
+when the budget is not a multiple of ``EVAL_FREQ``) is then evaluated with the paper's protocol
+(``common.evaluate_checkpoint``, i.e. :func:`sb3_gcsl.common.evaluation.evaluate_goal_policy`): 50 greedy episodes,
+distance to the goal at the last step and success. The zoo's own ``EvalCallback`` (``--eval-freq``) records episode
+returns, not the final distance, and is switched off. ``wall_seconds`` is the time from the start of the training
+process to the checkpoint's file (zoo start-up included, evaluation excluded). One row per evaluation goes to
+``benchmarks/results/summary.csv``, which is rewritten after every finished run, so an interrupted benchmark keeps
+what it has. A run whose folder already holds its final model is evaluated again without training.
 
 Budgets: without ``--timesteps`` each run uses the hyperparameter file's ``n_timesteps`` (the paper's 2e5 steps,
 1e6 for pushing). A smaller ``--timesteps`` also scales the warm-up settings, which would otherwise take the whole
@@ -28,30 +28,30 @@ in the file) and ``learning_starts = min(file value, timesteps // 20)`` (GCSL an
 """
 
 import argparse
-import csv
 import json
-import os
 import re
 import shutil
-import subprocess
-import sys
-import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
+from common import (
+    EVAL_EPISODES,
+    REPO,
+    RESULTS_DIR,
+    evaluate_checkpoint,
+    load_hyperparams,
+    run_zoo,
+    warmup_overrides,
+    write_csv,
+    zoo_train_command,
+)
 
-REPO = Path(__file__).resolve().parents[1]
 ALGOS = ("gcsl", "td3", "trpo")
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0", "GoalLunarLander-v0")
 SUMMARY_COLUMNS = ("algo", "env", "seed", "timesteps", "success_rate", "final_distance", "wall_seconds")
-# Warm-up hyperparameters scaled down with small budgets: name -> the divisor of the budget they are capped at.
-WARMUP_FRACTIONS = {"random_exploration_steps": 10, "learning_starts": 20}
 TIMING_FILE = "figure3_timing.json"
-# Evaluation episodes use seeds disjoint from the training seeds (the zoo seeds the training env with --seed).
-EVAL_SEED_OFFSET = 1000
 
 
 @dataclass(frozen=True)
@@ -71,30 +71,6 @@ class Run:
     seed: int
     timesteps: int
     overrides: tuple[tuple[str, int], ...]
-
-
-def load_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
-    """
-    :param algo: zoo algorithm name
-    :return: the entries of ``zoo_hyperparams/<algo>.yml`` by env id
-    """
-    with open(REPO / "zoo_hyperparams" / f"{algo}.yml") as file:
-        return yaml.safe_load(file)
-
-
-def warmup_overrides(hyperparams: dict[str, Any], timesteps: int) -> tuple[tuple[str, int], ...]:
-    """
-    Warm-up settings capped to a fraction of a small budget (see the module docstring).
-
-    :param hyperparams: the hyperparameter file's entry for the run
-    :param timesteps: training budget
-    :return: ``(name, value)`` for every warm-up setting that the budget lowers
-    """
-    overrides = []
-    for name, divisor in WARMUP_FRACTIONS.items():
-        if name in hyperparams and timesteps // divisor < hyperparams[name]:
-            overrides.append((name, timesteps // divisor))
-    return tuple(overrides)
 
 
 def plan_runs(algos: list[str], envs: list[str], seeds: list[int], timesteps: int | None) -> list[Run]:
@@ -125,14 +101,9 @@ def zoo_command(run: Run, eval_freq: int, log_folder: Path) -> list[str]:
     :param log_folder: the zoo's ``-f`` folder for this run
     :return: the ``python -m rl_zoo3.train`` command line of the run
     """
-    command = [
-        "python", "-m", "rl_zoo3.train", "--algo", run.algo, "--env", run.env_id, "--gym-packages", "sb3_gcsl.envs",
-        "-conf", f"zoo_hyperparams/{run.algo}.yml", "--seed", str(run.seed), "-n", str(run.timesteps),
-        "--save-freq", str(eval_freq), "--eval-freq", "-1", "--num-threads", "1", "-f", str(log_folder),
-    ]  # fmt: skip
-    if run.overrides:
-        command += ["-params", *(f"{name}:{value}" for name, value in run.overrides)]
-    return command
+    return zoo_train_command(
+        run.algo, run.env_id, run.seed, run.timesteps, log_folder, run.overrides, extra=("--save-freq", str(eval_freq))
+    )
 
 
 def run_folder(run: Run, log_folder: Path) -> Path:
@@ -160,13 +131,7 @@ def train(run: Run, eval_freq: int, log_folder: Path) -> tuple[Path, float]:
         return experiment, json.loads(timing_path.read_text())["start"]
     shutil.rmtree(folder, ignore_errors=True)  # an unfinished run starts again (the zoo would add an experiment)
     folder.mkdir(parents=True)
-    command = zoo_command(run, eval_freq, folder)
-    command[0] = sys.executable
-    start = time.time()
-    with open(folder / "train.log", "w") as log_file:
-        subprocess.run(
-            command, check=True, cwd=REPO, stdout=log_file, stderr=subprocess.STDOUT, env=os.environ | {"OMP_NUM_THREADS": "1"}
-        )
+    start = run_zoo(zoo_command(run, eval_freq, folder), log_path=folder / "train.log")
     timing_path.write_text(json.dumps({"start": start}))
     return experiment, start
 
@@ -199,36 +164,25 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
     :param n_eval_episodes: greedy episodes per evaluation
     :return: one summary row per evaluation
     """
-    # Imported here, so that importing this module (benchmarks/plot_figure3.py does) loads neither torch nor the zoo.
-    # The zoo's ALGOS holds "gcsl" through sb3_gcsl's import hook (docs/zoo.md).
-    import gymnasium as gym
+    # Imported here, so that importing this module (benchmarks/plot_figure3.py does) loads neither torch nor the zoo
     import torch as th
-    from rl_zoo3.utils import ALGOS as ZOO_ALGOS
-
-    import sb3_gcsl.envs  # noqa: F401  (registers the Goal* envs)
-    from sb3_gcsl.common.evaluation import evaluate_goal_policy
 
     th.set_num_threads(1)
     experiment, start = train(run, eval_freq, log_folder)
     rows = []
     for timesteps, path in checkpoints(experiment, run, eval_freq):
-        env = gym.make(run.env_id)
-        env.reset(seed=EVAL_SEED_OFFSET + run.seed)  # the same goals for every algorithm and checkpoint of a seed
-        # buffer_size=1: evaluation needs no replay buffer (HerReplayBuffer models are loaded with their env)
-        model = ZOO_ALGOS[run.algo].load(path, env=env, device="cpu", custom_objects={"buffer_size": 1})
-        result = evaluate_goal_policy(model, env, n_eval_episodes=n_eval_episodes)
+        num_timesteps, result = evaluate_checkpoint(run.algo, path, run.env_id, run.seed, n_eval_episodes)
         rows.append(
             {
                 "algo": run.algo,
                 "env": run.env_id,
                 "seed": run.seed,
-                "timesteps": model.num_timesteps if timesteps is None else timesteps,
+                "timesteps": num_timesteps if timesteps is None else timesteps,
                 "success_rate": round(result["success_rate"], 4),
                 "final_distance": round(result["final_distance"], 4),
                 "wall_seconds": round(path.stat().st_mtime - start, 1),
             }
         )
-        env.close()
     return rows
 
 
@@ -237,13 +191,9 @@ def write_summary(rows: list[dict[str, Any]], path: Path) -> None:
     :param rows: summary rows
     :param path: the CSV file, rewritten
     """
-    path.parent.mkdir(parents=True, exist_ok=True)
     order = {name: i for i, name in enumerate(ALGOS)}
     rows = sorted(rows, key=lambda row: (order[row["algo"]], ENVS.index(row["env"]), row["seed"], row["timesteps"]))
-    with open(path, "w", newline="") as file:
-        writer = csv.DictWriter(file, fieldnames=SUMMARY_COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(rows, path, SUMMARY_COLUMNS)
 
 
 def main() -> None:
@@ -251,12 +201,12 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3, help="number of seeds per (algo, env): 0, 1, ..., N - 1")
     parser.add_argument("--timesteps", type=int, help="budget of every run (default: the files' n_timesteps)")
     parser.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every this many env steps")
-    parser.add_argument("--eval-episodes", type=int, default=50, help="greedy episodes per evaluation")
+    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="greedy episodes per evaluation")
     parser.add_argument("--algos", nargs="+", default=list(ALGOS), choices=ALGOS)
     parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS)
     parser.add_argument("--jobs", type=int, default=1, help="runs trained in parallel (one thread each)")
     parser.add_argument("--log-folder", type=Path, default=REPO / "logs" / "figure3", help="zoo logs (git-ignored)")
-    parser.add_argument("--output", type=Path, default=REPO / "benchmarks" / "results" / "summary.csv")
+    parser.add_argument("--output", type=Path, default=RESULTS_DIR / "summary.csv")
     args = parser.parse_args()
     if args.eval_freq < 1 or (args.timesteps is not None and args.timesteps < args.eval_freq):
         parser.error("--eval-freq must be at least 1 and at most --timesteps")

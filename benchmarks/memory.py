@@ -24,7 +24,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from common import machine_info, median, print_table, write_csv
+from common import RESULTS_DIR, machine_info, median, print_table, write_csv
 from gymnasium import spaces
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.buffers import BaseBuffer
@@ -217,10 +217,10 @@ def main() -> None:
     print(machine_info())
     memory = memory_rows(args.check_size)
     print_table(memory, ["case", "buffer", "method", "bytes_per_transition", "raw_bytes", "ratio_to_raw", "her_to_gcsl"])
-    print(f"wrote {write_csv(memory, 'memory.csv')}")
+    print(f"wrote {write_csv(memory, RESULTS_DIR / 'memory.csv')}")
     sampling = sampling_rows(args.sizes, args.repeats)
     print_table(sampling, ["case", "buffer", "stored", "median_ms", "her_to_gcsl"])
-    print(f"wrote {write_csv(sampling, 'sampling.csv')}")
+    print(f"wrote {write_csv(sampling, RESULTS_DIR / 'sampling.csv')}")
     print(machine_info())
 
 

@@ -15,7 +15,6 @@ evaluation); the rest of the file is left as written::
 
 import argparse
 import os
-import platform
 import shlex
 from pathlib import Path
 
@@ -24,7 +23,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from figure3 import ALGOS, ENVS, REPO, Run, load_hyperparams, run_folder, warmup_overrides, zoo_command
+from common import REPO, RESULTS_DIR, describe_machine, load_hyperparams, warmup_overrides
+from figure3 import ALGOS, ENVS, Run, run_folder, zoo_command
 
 LABELS = {"gcsl": "GCSL", "td3": "TD3-HER", "trpo": "TRPO"}
 # summary column -> (axis label, PNG name suffix)
@@ -64,17 +64,6 @@ def plot_metric(summary: pd.DataFrame, metric: str, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
-
-
-def machine() -> str:
-    """
-    :return: the CPU model (``/proc/cpuinfo``) and the number of usable cores (what ``nproc`` prints)
-    """
-    model = platform.processor() or "unknown CPU"
-    if os.path.isfile("/proc/cpuinfo"):
-        with open("/proc/cpuinfo") as file:
-            model = next((line.split(":", 1)[1].strip() for line in file if line.startswith("model name")), model)
-    return f"{model}, nproc = {len(os.sched_getaffinity(0))}"
 
 
 def mean_std(values: pd.Series, digits: int) -> str:
@@ -137,7 +126,7 @@ def results_section(summary: pd.DataFrame, figure_dir: Path) -> str:
         f"![success rate]({os.path.relpath(figure_dir / 'figure3_success.png', REPO / 'docs')})",
         f"![final distance]({os.path.relpath(figure_dir / 'figure3_distance.png', REPO / 'docs')})",
         "",
-        f"Machine: {machine()}. Budget: {budget:,} env steps per run, evaluated every {eval_freq:,} steps; seeds "
+        f"Machine: {describe_machine()}. Budget: {budget:,} env steps per run, evaluated every {eval_freq:,} steps; seeds "
         f"{', '.join(str(seed) for seed in seeds)}.",
         "",
         "The benchmark (then `python benchmarks/plot_figure3.py` for the figures and this section):",
@@ -179,7 +168,7 @@ def write_results(section: str, path: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--summary", type=Path, default=REPO / "benchmarks" / "results" / "summary.csv")
+    parser.add_argument("--summary", type=Path, default=RESULTS_DIR / "summary.csv")
     parser.add_argument("--figure-dir", type=Path, default=REPO / "docs" / "figures")
     parser.add_argument("--results", type=Path, default=REPO / "docs" / "RESULTS.md")
     args = parser.parse_args()

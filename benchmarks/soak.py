@@ -12,20 +12,17 @@ Usage: ``nice -n 10 python benchmarks/soak.py [--steps 1000000] [--buffer-size 1
 """
 
 import argparse
-import csv
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import torch as th
+from common import REPO, RESULTS_DIR, register_test_envs, write_csv
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_gcsl import GCSL
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-import goal_envs  # noqa: E402, F401  (registers PointGoal-v0)
+COLUMNS = ("step", "seconds", "rss_mib", "buffer_full")
 
 
 def rss_mib() -> float:
@@ -52,16 +49,14 @@ class RSSRecorder(BaseCallback):
         self.start = time.perf_counter()
 
     def _on_training_start(self) -> None:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        with self.path.open("w", newline="") as file:
-            csv.writer(file).writerow(["step", "seconds", "rss_mib", "buffer_full"])
+        write_csv([], self.path, COLUMNS)
         self._record()
 
     def _record(self) -> None:
         row = (self.num_timesteps, time.perf_counter() - self.start, rss_mib(), self.model.replay_buffer.full)
         self.rows.append(row)
-        with self.path.open("a", newline="") as file:
-            csv.writer(file).writerow([row[0], f"{row[1]:.1f}", f"{row[2]:.2f}", int(row[3])])
+        written = (row[0], f"{row[1]:.1f}", f"{row[2]:.2f}", int(row[3]))
+        write_csv([dict(zip(COLUMNS, written, strict=True))], self.path, COLUMNS, append=True)
 
     def _on_step(self) -> bool:
         if self.num_timesteps % self.every == 0:
@@ -102,11 +97,12 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--buffer-size", type=int, default=100_000)
     parser.add_argument("--every", type=int, default=10_000, help="RSS recording period in steps")
-    parser.add_argument("--csv", type=Path, default=ROOT / "benchmarks/results/soak_rss.csv")
-    parser.add_argument("--png", type=Path, default=ROOT / "docs/figures/soak_rss.png")
+    parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "soak_rss.csv")
+    parser.add_argument("--png", type=Path, default=REPO / "docs/figures/soak_rss.png")
     args = parser.parse_args()
 
     th.set_num_threads(1)
+    register_test_envs()
     model = GCSL(
         "MultiInputPolicy",
         "PointGoal-v0",

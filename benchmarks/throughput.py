@@ -26,7 +26,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch as th
-from common import machine_info, median, print_table, write_csv
+from common import REPO, RESULTS_DIR, machine_info, median, print_table, write_csv
 from stable_baselines3 import TD3, HerReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise
 from torch import nn
@@ -228,7 +228,7 @@ def git_commit() -> str:
     """:return: the short hash of HEAD, with ``+dirty`` when tracked files under ``sb3_gcsl/`` differ from it"""
 
     def git(*args: str) -> str:
-        return subprocess.run(["git", *args], capture_output=True, text=True, check=False).stdout.strip()
+        return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=False).stdout.strip()
 
     return git("rev-parse", "--short", "HEAD") + (
         "+dirty" if git("status", "--porcelain", "--untracked-files=no", "sb3_gcsl") else ""
@@ -258,7 +258,7 @@ def main() -> None:
     info["loadavg_1min_after"] = machine_info()["loadavg_1min"]
     print(info)
     print_table(rows, ["env", "learner", "steps_per_s", "min", "max", "gcsl_ratio", "commit"])
-    print(f"wrote {write_csv(rows, args.output)}")
+    print(f"wrote {write_csv(rows, RESULTS_DIR / args.output)}")
 
 
 if __name__ == "__main__":

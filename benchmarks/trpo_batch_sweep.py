@@ -9,19 +9,20 @@ episodes, distance to the goal at the last step, success) and writes ``benchmark
 """
 
 import argparse
-import csv
-import subprocess
-import sys
 from pathlib import Path
 
-import gymnasium as gym
-import numpy as np
-from sb3_contrib import TRPO
+from common import (
+    EVAL_EPISODES,
+    RESULTS_DIR,
+    evaluate_checkpoint,
+    monitor_episodes,
+    print_table,
+    run_zoo,
+    success_rate,
+    write_csv,
+    zoo_train_command,
+)
 
-import sb3_gcsl.envs  # noqa: F401  (registers GoalFourRooms-v0)
-from sb3_gcsl.common.evaluation import evaluate_goal_policy
-
-REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "GoalFourRooms-v0"
 
 
@@ -37,12 +38,7 @@ def train(n_steps: int, timesteps: int, seed: int, log_folder: Path) -> Path:
     """
     run_dir = log_folder / "trpo" / f"{ENV_ID}_1"
     if not (run_dir / f"{ENV_ID}.zip").is_file():
-        command = [
-            sys.executable, "-m", "rl_zoo3.train", "--algo", "trpo", "--env", ENV_ID, "--gym-packages", "sb3_gcsl.envs",
-            "-conf", str(REPO / "zoo_hyperparams" / "trpo.yml"), "-n", str(timesteps), "--seed", str(seed),
-            "--num-threads", "1", "-params", f"n_steps:{n_steps}", "--eval-freq", "-1", "-f", str(log_folder),
-        ]  # fmt: skip
-        subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+        run_zoo(zoo_train_command("trpo", ENV_ID, seed, timesteps, log_folder.resolve(), params=[("n_steps", n_steps)]))
     return run_dir
 
 
@@ -51,40 +47,29 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=36864, help="budget per run (a multiple of every n_steps)")
     parser.add_argument("--n-steps", type=int, nargs="+", default=[1024, 2048, 4096])
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--eval-episodes", type=int, default=50)
-    parser.add_argument("--log-folder", type=Path, default=REPO / "benchmarks" / "raw" / "trpo_batch_sweep")
-    parser.add_argument("--output", type=Path, default=REPO / "benchmarks" / "results" / "trpo_batch_sweep.csv")
+    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
+    parser.add_argument("--log-folder", type=Path, default=RESULTS_DIR.parent / "raw" / "trpo_batch_sweep")
+    parser.add_argument("--output", type=Path, default=RESULTS_DIR / "trpo_batch_sweep.csv")
     args = parser.parse_args()
 
     rows = []
     for n_steps in args.n_steps:
         run_dir = train(n_steps, args.timesteps, args.seed, args.log_folder / f"n_steps_{n_steps}")
-        with open(run_dir / "0.monitor.csv") as monitor_file:
-            monitor_file.readline()  # the JSON header line
-            episodes = list(csv.DictReader(monitor_file))
-        model = TRPO.load(run_dir / f"{ENV_ID}.zip", device="cpu")
-        env = gym.make(ENV_ID)
-        env.reset(seed=args.seed + 1000)
-        evaluation = evaluate_goal_policy(model, env, n_eval_episodes=args.eval_episodes)
+        episodes = monitor_episodes(run_dir)
+        timesteps, evaluation = evaluate_checkpoint("trpo", run_dir / f"{ENV_ID}.zip", ENV_ID, args.seed, args.eval_episodes)
         rows.append(
             {
                 "env": ENV_ID,
                 "n_steps": n_steps,
-                "timesteps": model.num_timesteps,
+                "timesteps": timesteps,
                 "seed": args.seed,
-                "train_success_last_100_episodes": round(np.mean([e["is_success"] == "True" for e in episodes[-100:]]), 4),
+                "train_success_last_100_episodes": round(success_rate(e["is_success"] for e in episodes[-100:]), 4),
                 "eval_success_rate": round(evaluation["success_rate"], 4),
                 "eval_final_distance": round(evaluation["final_distance"], 4),
             }
         )
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    with open(args.output, "w", newline="") as output_file:
-        writer = csv.DictWriter(output_file, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    print(" | ".join(rows[0]))
-    for row in rows:
-        print(" | ".join(str(value) for value in row.values()))
+    print_table(rows, list(rows[0]))
+    print(f"wrote {write_csv(rows, args.output)}")
 
 
 if __name__ == "__main__":
