@@ -1,4 +1,4 @@
-"""The paper's TD3-HER relabeling (Appendix A.2): ``sb3_gcsl.baselines.PaperHerReplayBuffer``."""
+"""The paper's baselines (Appendix A.2): TD3-HER's relabeling (``PaperHerReplayBuffer``) and TRPO's indicator reward."""
 
 import subprocess
 import sys
@@ -13,6 +13,7 @@ from stable_baselines3 import TD3, HerReplayBuffer
 
 import sb3_gcsl.envs  # noqa: F401  (registers GoalFourRooms-v0)
 from sb3_gcsl.baselines import FUTURE_GOAL, NEXT_GOAL, ORIGINAL_GOAL, PaperHerReplayBuffer
+from sb3_gcsl.envs.wrappers import IndicatorReward
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "zoo_hyperparams"
 # Synthetic transitions whose goals say where they come from: step t of episode k achieves k * STRIDE + t (the
@@ -230,3 +231,53 @@ def test_td3_ymls_differ_only_in_the_replay_buffer():
         assert {k: v for k, v in entry.items() if k not in buffer_keys} == {
             k: v for k, v in sb3_her[env_id].items() if k not in buffer_keys
         }, env_id
+
+
+def _rollout_rewards(env: gym.Env, n_steps: int) -> list[tuple[float, float, bool]]:
+    """(step reward, env compute_reward, is_success) of ``n_steps`` random steps."""
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    steps = []
+    for _ in range(n_steps):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        env_reward = float(env.unwrapped.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))
+        steps.append((reward, env_reward, info["is_success"]))
+        if terminated or truncated:
+            env.reset()
+    return steps
+
+
+@pytest.mark.parametrize("env_id", ["GoalFourRooms-v0", "PointGoal-v0"])
+def test_indicator_reward_is_the_env_reward_plus_one(env_id):
+    env = IndicatorReward(gym.make(env_id))
+    if env_id == "PointGoal-v0":  # a goal next to the start, so that some steps succeed
+        env.reset(seed=0)
+        env.unwrapped.goal = np.array([0.05, 0.0], dtype=np.float32)
+        for _ in range(3):
+            _, reward, _, _, info = env.step(np.zeros(2, dtype=np.float32))
+            assert info["is_success"] and reward == 1.0
+    steps = _rollout_rewards(env, 200)
+    assert all(reward == env_reward + 1.0 == float(success) for reward, env_reward, success in steps)
+    assert {reward for reward, _, _ in steps} <= {0.0, 1.0}
+
+
+def test_indicator_reward_needs_is_success():
+    env = IndicatorReward(gym.make("CartPole-v1"))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"info\['is_success'\].*IsSuccessWrapper"):
+        env.step(0)
+
+
+def test_trpo_yml_gives_trpo_the_indicator_reward():
+    from rl_zoo3.utils import get_wrapper_class
+
+    with open(CONF_DIR / "trpo.yml") as conf_file:
+        conf = yaml.safe_load(conf_file)
+    for env_id, entry in conf.items():
+        wrap = get_wrapper_class(entry)
+        assert wrap is not None, env_id
+        wrapped = wrap(gym.make("GoalFourRooms-v0"))
+        # The outermost wrapper makes the reward (PointMaze's IsSuccessWrapper sits inside it)
+        assert isinstance(wrapped, IndicatorReward), env_id
+    env = get_wrapper_class(conf["GoalFourRooms-v0"])(gym.make("GoalFourRooms-v0"))
+    assert all(reward == float(success) for reward, _, success in _rollout_rewards(env, 100))

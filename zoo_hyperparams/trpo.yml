@@ -1,15 +1,18 @@
 # TRPO (sb3-contrib), the paper's on-policy baseline (Appendix A.2): python -m rl_zoo3.train --algo trpo --env ENV_ID -conf zoo_hyperparams/trpo.yml
-# No relabeling: TRPO learns from the env's own sparse epsilon-ball reward (0 within the success radius, -1
-# elsewhere; an affine shift of the paper's indicator reward, which leaves TRPO's policy ordering unchanged).
+# No relabeling: TRPO learns from the paper's epsilon-ball indicator reward r = 1[d(s, g) < eps], 1 within the
+# success radius and 0 elsewhere: sb3_gcsl.envs.wrappers.IndicatorReward reads it from info["is_success"] (the envs'
+# own step reward is 0/-1; see docs/RESULTS.md, "TRPO's reward"). rl_zoo3's Monitor sits inside env_wrapper, so
+# monitor.csv and the zoo's evaluations keep the env's 0/-1 rewards; success rates are the same either way.
 # Policy and value function use GCSL's [400, 300] MLP; same budgets as gcsl.yml. The batch size n_steps = 4096
 # had the lowest final distance in a small sweep over {1024, 2048, 4096} on GoalFourRooms-v0 (one seed, 36,864
-# steps, no success for any: docs/zoo.md, benchmarks/results/trpo_batch_sweep.csv).
+# steps, the 0/-1 reward, no success for any: docs/zoo.md, benchmarks/results/trpo_batch_sweep.csv).
 
 GoalFourRooms-v0: &trpo-eps-ball
   n_timesteps: !!float 2e5
   policy: MultiInputPolicy
   n_steps: 4096
   policy_kwargs: "dict(net_arch=dict(pi=[400, 300], vf=[400, 300]))"
+  env_wrapper: sb3_gcsl.envs.wrappers.IndicatorReward
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
 GoalPusher-v0:
@@ -30,5 +33,5 @@ FetchPush-v4:
 PointMaze_UMaze-v3:
   <<: *trpo-eps-ball
   n_timesteps: !!float 3e5
-  env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
+  env_wrapper: [sb3_gcsl.envs.wrappers.IsSuccessWrapper, sb3_gcsl.envs.wrappers.IndicatorReward]
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper

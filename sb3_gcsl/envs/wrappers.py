@@ -45,6 +45,29 @@ class IsSuccessWrapper(gym.Wrapper):
         return obs, reward, terminated, truncated, self._complete_info(obs, info)
 
 
+class IndicatorReward(gym.Wrapper):
+    """
+    Replaces the step reward by the epsilon-ball indicator ``r(s, g) = 1[d(s, g) < eps]`` of the paper's TRPO baseline
+    (Appendix A.2), read from ``info["is_success"]``: 1.0 on success, 0.0 elsewhere.
+
+    The paper's envs (and gymnasium-robotics' Fetch envs) reward 0 within the success radius and -1 elsewhere and set
+    ``is_success`` by the same test, so this is their reward plus one. Only ``step`` changes: ``compute_reward`` (what
+    HER buffers call) stays the env's. rl_zoo3 puts its ``Monitor`` inside ``env_wrapper``, so ``monitor.csv`` keeps
+    the env's own rewards. For envs that report ``info["success"]`` (PointMaze), put ``IsSuccessWrapper`` inside it.
+
+    :param env: an env whose step info holds ``is_success``
+    """
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, _, terminated, truncated, info = self.env.step(action)
+        if "is_success" not in info:
+            raise ValueError(
+                "IndicatorReward reads info['is_success'], which this env's step info lacks (keys: "
+                f"{sorted(info)}); for envs that report info['success'], wrap them in IsSuccessWrapper first"
+            )
+        return obs, float(bool(info["is_success"])), terminated, truncated, info
+
+
 def reports_success_without_is_success(env: gym.Env) -> bool:
     """
     Whether ``env`` is one of the goal envs known to report ``info["success"]`` but not ``info["is_success"]``
