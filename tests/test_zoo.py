@@ -121,9 +121,11 @@ def test_gcsl_train_logs_success_and_enjoy_loads_it(tmp_path):
 
     # Continue training with more envs: the default train_freq becomes one episode length of steps
     # (SB3 asserted "You must use only one env when doing episodic training.")
+    # (and --tensorboard-log works: the zoo extra installs tensorboard)
     _train("gcsl", tmp_path, "-i", str(run_dir / "GoalFourRooms-v0.zip"), "-n", "200", "--seed", "0",
-           "--num-threads", "1", "--eval-freq", "-1", "-params", "n_envs:2")  # fmt: skip
+           "--num-threads", "1", "--eval-freq", "-1", "-params", "n_envs:2", "--tensorboard-log", "tb")  # fmt: skip
     assert (tmp_path / "logs" / "gcsl" / "GoalFourRooms-v0_2" / "GoalFourRooms-v0.zip").is_file()
+    assert list((tmp_path / "tb").rglob("events.out.tfevents.*"))
 
 
 @pytest.mark.parametrize(("algo", "params"), [("td3", ("learning_starts:100",)), ("trpo", ("n_steps:128", "batch_size:64"))])
