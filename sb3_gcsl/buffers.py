@@ -99,11 +99,12 @@ class GCSLReplayBuffer(HerReplayBuffer):
     SB3's ``load_replay_buffer`` reads ``dones`` and ``handle_timeout_termination``, which this buffer lacks).
     ``HerReplayBuffer.__init__`` is skipped: it would allocate ``next_observations``, rewards, dones and an info dict
     per transition. What is inherited and relied on: ``HerReplayBuffer.__getstate__`` / ``__setstate__``, which leave
-    the env out of the pickle that ``save_replay_buffer`` writes (``GCSL.load_replay_buffer`` sets it again),
-    ``set_env``, and ``BaseBuffer``'s ``size``, ``to_torch`` and observation normalisation. The inherited methods that
-    read arrays this buffer does not have (HER's goal sampling and virtual transitions, ``DictReplayBuffer._get_samples``)
-    raise ``NotImplementedError`` saying so; ``reset`` and ``extend`` are overridden to work on stored trajectories
-    (``tests/test_buffer.py`` checks every method of ``HerReplayBuffer``).
+    the env out of the pickle that ``save_replay_buffer`` writes (``GCSL.load_replay_buffer`` sets it again; the
+    overrides here also pickle only the filled rows), ``set_env``, and ``BaseBuffer``'s ``size``, ``to_torch`` and
+    observation normalisation. The inherited methods that read arrays this buffer does not have (HER's goal sampling and
+    virtual transitions, ``DictReplayBuffer._get_samples``) raise ``NotImplementedError`` saying so; ``reset`` and
+    ``extend`` are overridden to work on stored trajectories (``tests/test_buffer.py`` checks every method of
+    ``HerReplayBuffer``).
 
     :param buffer_size: maximum number of stored transitions (over all envs)
     :param observation_space: goal-conditioned ``Dict`` observation space
