@@ -16,28 +16,34 @@ from importlib.machinery import ModuleSpec, PathFinder
 from types import ModuleType
 from typing import Any
 
+# The --algo names this hook adds
+ZOO_ALGOS = ("gcsl", "wgcsl")
+
 
 def _register_algorithm(utils: ModuleType) -> None:
     """
-    Add ``gcsl`` to ``rl_zoo3.utils.ALGOS`` (the dict ``train``, ``enjoy`` and ``exp_manager`` share).
+    Add ``gcsl`` and ``wgcsl`` to ``rl_zoo3.utils.ALGOS`` (the dict ``train``, ``enjoy`` and ``exp_manager`` share).
 
     :param utils: the freshly executed ``rl_zoo3.utils``
     """
-    from sb3_gcsl import GCSL
+    from sb3_gcsl import GCSL, WGCSL
 
     utils.ALGOS["gcsl"] = GCSL
+    utils.ALGOS["wgcsl"] = WGCSL
 
 
 def _register_sampler(hyperparams_opt: ModuleType) -> None:
     """
-    Add the GCSL sampler (``-optimize``) and converter (``--trial-id``) to ``rl_zoo3.hyperparams_opt``.
+    Add the GCSL sampler (``-optimize``) and converter (``--trial-id``) to ``rl_zoo3.hyperparams_opt``, for ``gcsl``
+    and ``wgcsl`` (it samples GCSL's hyperparameters, which WGCSL shares; WGCSL's own keep their defaults).
 
     :param hyperparams_opt: the freshly executed ``rl_zoo3.hyperparams_opt``
     """
     from sb3_gcsl.zoo.sampler import convert_gcsl_params, sample_gcsl_params
 
-    hyperparams_opt.HYPERPARAMS_SAMPLER["gcsl"] = sample_gcsl_params
-    hyperparams_opt.HYPERPARAMS_CONVERTER["gcsl"] = convert_gcsl_params
+    for algo in ZOO_ALGOS:
+        hyperparams_opt.HYPERPARAMS_SAMPLER[algo] = sample_gcsl_params
+        hyperparams_opt.HYPERPARAMS_CONVERTER[algo] = convert_gcsl_params
 
 
 class _TrialIndex(int):
@@ -49,7 +55,7 @@ class _TrialIndex(int):
 
 def _register_trial_zero(exp_manager: ModuleType) -> None:
     """
-    Make ``--trial-id 0`` load trial 0 for ``--algo gcsl``. rl_zoo3 2.9.2 loads a stored trial only
+    Make ``--trial-id 0`` load trial 0 for ``--algo gcsl`` (and ``wgcsl``). rl_zoo3 2.9.2 loads a stored trial only
     ``if self.storage and self.study_name and self.trial_id``, which skips trial 0 without a word; after
     ``ExperimentManager.__init__``, a ``trial_id`` of 0 becomes a :class:`_TrialIndex` 0, which is true.
     Other algorithms keep rl_zoo3's behaviour.
@@ -62,7 +68,7 @@ def _register_trial_zero(exp_manager: ModuleType) -> None:
     @functools.wraps(init)
     def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
         init(self, *args, **kwargs)
-        if self.algo == "gcsl" and self.trial_id == 0:
+        if self.algo in ZOO_ALGOS and self.trial_id == 0:
             self.trial_id = _TrialIndex(0)
 
     manager.__init__ = __init__

@@ -1,0 +1,23 @@
+# WGCSL (sb3_gcsl.WGCSL, docs/wgcsl.md) for the RL Baselines3 Zoo:
+# python -m rl_zoo3.train --algo wgcsl --env ENV_ID -conf zoo_hyperparams/wgcsl.yml
+# (add --gym-packages sb3_gcsl.envs for the Goal* envs, --gym-packages gymnasium_robotics for Fetch).
+#
+# GCSL's paper settings (gcsl.yml) plus WGCSL's weights with the defaults of the WGCSL authors' code: gamma = 1 - 1/T
+# (0.98 for these 50-step episodes), the discounted relabeling weight gamma^h, clip(exp(A), 0, 10), the best-advantage
+# filter (percentile step 0.15 up to 80, weight 0.05 below it). Not yet measured against gcsl.yml: see docs/RESULTS.md.
+
+GoalFourRooms-v0: &wgcsl-paper
+  n_timesteps: !!float 2e5
+  policy: MultiInputPolicy
+  learning_rate: !!float 5e-4
+  buffer_size: 1000000
+  batch_size: 256
+  learning_starts: 1000
+  random_exploration_steps: 10000
+  gradient_steps: -1
+  policy_kwargs: "dict(net_arch=[400, 300], n_bins=3)"
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+FetchReach-v4:
+  <<: *wgcsl-paper
+  n_timesteps: !!float 5e4
