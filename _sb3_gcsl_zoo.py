@@ -11,10 +11,12 @@ interpreter of the environment.
 
 import sys
 
+#: The file that installs the hook, in site-packages
 PTH_NAME = "sb3_gcsl_zoo.pth"
-# The whole .pth file: site executes its lines that start with "import"
+#: The whole .pth file: ``site`` executes its lines that start with ``import``
 PTH_LINE = "import _sb3_gcsl_zoo; _sb3_gcsl_zoo.install()\n"
-# The keys of sb3_gcsl.zoo._hook.REGISTRATIONS (tests/test_zoo.py checks that they agree)
+#: The rl_zoo3 modules the finder answers for: the keys of ``sb3_gcsl.zoo._hook.REGISTRATIONS`` (tests/test_zoo.py
+#: checks that they agree)
 PATCHED_MODULES = frozenset({"rl_zoo3.utils", "rl_zoo3.hyperparams_opt", "rl_zoo3.exp_manager"})
 
 

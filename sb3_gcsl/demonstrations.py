@@ -92,7 +92,7 @@ def map_actions_to_bins(actions: np.ndarray, policy: "GCSLPolicy") -> tuple[np.n
     Map env actions to the actions the replay buffer stores: for a ``Box``, the nearest of the policy's bins in the
     scaled [-1, 1] space (each dimension rounded to its nearest bin); discrete actions are kept as they are.
 
-    :param actions: valid actions in the env's action space, shape (T, *action_shape)
+    :param actions: valid actions in the env's action space, shape ``(T, *action_shape)``
     :param policy: the GCSL policy (its action space and discretizer)
     :return: the actions to store, shape (T, action_dim), and for a ``Box`` the Euclidean distance of each action to
         its bin in the env's units (else None)

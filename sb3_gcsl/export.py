@@ -48,7 +48,7 @@ class GreedyActionModule(nn.Module):
         """
         :param inputs: the observation entries (in ``observation_keys`` order), then the remaining horizons if the
             policy is horizon-conditioned
-        :return: greedy actions in the env's action space, shape (batch, *action_space.shape)
+        :return: greedy actions in the env's action space, shape ``(batch, *action_space.shape)``
         """
         n_keys = len(self.observation_keys)
         obs = dict(zip(self.observation_keys, inputs[:n_keys], strict=True))

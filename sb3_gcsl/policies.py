@@ -176,7 +176,7 @@ class GCSLPolicy(BasePolicy):
         :param deterministic: take the most likely bin instead of sampling
         :param exploration_alpha: sample from pi_explore proportional to pi^alpha (1: pi itself; ``inf``: most likely bin)
         :param exploration_epsilon: probability of a uniformly random action instead
-        :return: actions in the policy's action space (scaled to [-1, 1] for Box), shape (batch, *action_shape)
+        :return: actions in the policy's action space (scaled to [-1, 1] for Box), shape ``(batch, *action_shape)``
         """
         logits = self(obs, horizons)
         if deterministic:

@@ -460,7 +460,7 @@ def test_record_a_gcsl_model():
     assert np.all(map_actions_to_bins(actions, model.policy)[1] < 1e-6)
 
 
-def test_command_writes_the_datasets(capsys):
+def test_command_writes_the_datasets(capsys, tmp_path):
     main(["--env", "GoalFourRooms-v0", "--episodes", "2", "--kinds", "expert", "noisy-expert", "random"])
     assert set(minari.list_local_datasets()) == {
         f"gcsl/GoalFourRooms/{kind}-v0" for kind in ("expert", "noisy-expert", "random")
@@ -472,6 +472,8 @@ def test_command_writes_the_datasets(capsys):
     assert minari.load_dataset("gcsl/GoalFourRooms/random-v0").total_episodes == 1
     with pytest.raises(ValueError, match="No scripted expert"):
         main(["--env", "GoalLunarLander-v0", "--episodes", "1"])
+    main(["--datasets-path", str(tmp_path / "elsewhere"), "--env", "GoalPusher-v0", "--episodes", "1", "--kinds", "expert"])
+    assert (tmp_path / "elsewhere" / "gcsl" / "GoalPusher" / "expert-v0").is_dir()
 
 
 # --- Demonstrations help (paper Section 5.4) ---

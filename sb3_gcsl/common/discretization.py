@@ -87,7 +87,7 @@ class ActionDiscretizer:
         Map label vectors to actions in the policy's action space (scaled to [-1, 1] for ``Box``).
 
         :param labels: long tensor of shape (batch, n_dims)
-        :return: tensor of shape (batch, *action_space.shape)
+        :return: tensor of shape ``(batch, *action_space.shape)``
         """
         if self.is_box:
             actions = labels.float() * 2.0 / self._max_label.to(labels.device) - 1.0
