@@ -2,6 +2,11 @@
 Sphinx configuration of the sb3-gcsl documentation: the guides (the Markdown files of this folder, through
 myst-parser) and an API reference built by autodoc from the docstrings.
 
+Why Sphinx and not MkDocs with mkdocstrings: the docstrings are reStructuredText with ``:param name:`` fields and
+roles such as ``:class:``, as SB3's are, which Sphinx's autodoc renders natively and whose references it resolves
+(``nitpicky`` below: a broken one is an error); SB3's own documentation is Sphinx with ``sphinx_rtd_theme``, so this
+reference reads like SB3's; and myst-parser brings the Markdown guides of this folder in unchanged.
+
 Build (warnings are errors, as in ``tests/test_docs_build.py``)::
 
     python -m sphinx -W -b html docs docs/_build/html
