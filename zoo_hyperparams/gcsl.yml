@@ -1,7 +1,7 @@
 # GCSL (sb3_gcsl.GCSL) for the RL Baselines3 Zoo: python -m rl_zoo3.train --algo gcsl --env ENV_ID -conf zoo_hyperparams/gcsl.yml
 # (add --gym-packages sb3_gcsl.envs for the Goal* envs, --gym-packages gymnasium_robotics for Fetch / PointMaze).
 #
-# The paper's settings (authors' code, GUIDE section 2): [400, 300] ReLU MLP over 3 bins per action dimension,
+# The paper's settings (Appendix A.1 and the authors' code): [400, 300] ReLU MLP over 3 bins per action dimension,
 # Adam 5e-4, batch 256, one gradient step per env step done after each episode (the defaults train_freq=None,
 # gradient_steps=-1), a buffer of 20,000 trajectories x 50 steps, training from step 1,000, uniformly random
 # actions for the first 10,000 steps; budgets 2e5 steps for navigation and Lunar Lander, 1e6 for pushing.

@@ -10,7 +10,7 @@ from typing import Any
 
 import optuna
 
-# Policy sizes; "paper" is the authors' MLP (GUIDE section 2).
+# Policy sizes; "paper" is the authors' MLP (paper Appendix A.1, [400, 300] ReLU).
 NET_ARCHS = {"small": [64, 64], "medium": [256, 256], "paper": [400, 300], "big": [512, 512, 512]}
 # Environment steps per training block of the sampled trials: the horizon of every paper task (one block per
 # episode there). A block of steps, unlike an episode, lets ``gradient_steps`` express a ratio to env steps.
