@@ -7,12 +7,14 @@ GCSL needs no change to learn from demonstrations: whole expert episodes go into
 runs on them with no env interaction (``GCSL.train_offline``) or continues online (``GCSL.learn``).
 See ``docs/demonstrations.md``.
 
-Command line (writes the datasets under ``MINARI_DATASETS_PATH``, by default ``~/.minari/datasets``)::
+Command line (writes the datasets under ``--datasets-path`` or ``MINARI_DATASETS_PATH``, by default
+``~/.minari/datasets``)::
 
-    python -m sb3_gcsl.demonstrations --env GoalFourRooms-v0 GoalPusher-v0 --episodes 200 --noise 0.3
+    python -m sb3_gcsl.demonstrations --datasets-path datasets --env GoalFourRooms-v0 GoalPusher-v0 --episodes 200
 """
 
 import argparse
+import os
 import time
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
@@ -553,7 +555,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--prefix", default="gcsl", help="namespace of the dataset ids")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--overwrite", action="store_true", help="delete datasets of the same id first")
+    parser.add_argument("--datasets-path", default=None, help="folder of the datasets (sets MINARI_DATASETS_PATH)")
     args = parser.parse_args(argv)
+    if args.datasets_path is not None:
+        os.environ["MINARI_DATASETS_PATH"] = os.path.abspath(args.datasets_path)
     minari = _import_minari()
 
     import sb3_gcsl.envs  # noqa: F401
