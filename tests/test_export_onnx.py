@@ -3,7 +3,6 @@
 import importlib.util
 
 import gymnasium as gym
-import gymnasium_robotics
 import numpy as np
 import onnxruntime as ort
 import pytest
@@ -16,9 +15,9 @@ from sb3_gcsl import GCSL, GCSLPolicy, export_onnx
 N_OBSERVATIONS = 100
 
 
-def _make_env(env_id: str) -> gym.Env:
+def _make_env(env_id: str, request: pytest.FixtureRequest) -> gym.Env:
     if env_id.startswith("Fetch"):
-        gym.register_envs(gymnasium_robotics)
+        request.getfixturevalue("robotics_envs")  # registers gymnasium-robotics (conftest.py)
     return gym.make(env_id)
 
 
@@ -75,8 +74,8 @@ def _assert_same_actions(onnx_actions: np.ndarray, expected: np.ndarray, action_
 @pytest.mark.parametrize(
     "env_id", ["GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0", "GoalLunarLanderContinuous-v0", "FetchReach-v4"]
 )
-def test_onnx_actions_equal_predict(env_id, tmp_path):
-    env = _make_env(env_id)
+def test_onnx_actions_equal_predict(env_id, tmp_path, request):
+    env = _make_env(env_id, request)
     observations = _observations(env)
     model = _model(env, observations)
     path = tmp_path / "policy.onnx"
@@ -87,8 +86,8 @@ def test_onnx_actions_equal_predict(env_id, tmp_path):
 
 
 @pytest.mark.parametrize("env_id", ["GoalFourRooms-v0", "GoalLunarLander-v0"])
-def test_onnx_horizon_conditioned(env_id, tmp_path):
-    env = _make_env(env_id)
+def test_onnx_horizon_conditioned(env_id, tmp_path, request):
+    env = _make_env(env_id, request)
     observations = _observations(env)
     model = _model(env, observations, horizon_conditioned=True)
     policy = model.policy

@@ -5,6 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from sb3_gcsl import GCSL
 from sb3_gcsl.__main__ import parse_args
 
@@ -38,6 +40,7 @@ def test_paper_env_run_shows_progress_without_robotics_warning(tmp_path):
     assert (tmp_path / "model_GoalFourRooms-v0.zip").is_file()
 
 
+@pytest.mark.usefixtures("robotics_envs")  # the CLI imports gymnasium-robotics itself; skip where missing
 def test_robotics_env_id_imports_gymnasium_robotics(tmp_path):
     result = run_main("--env", "FetchReach-v4", "--timesteps", "50", "--eval-episodes", "1", "--no-progress-bar",
                       cwd=tmp_path)  # fmt: skip
