@@ -112,6 +112,20 @@ def test_bad_arguments():
         GoalFourRoomsEnv(distance_threshold=0.0)
     with pytest.raises(ValueError, match="width and height"):
         GoalFourRoomsEnv(width=0)
+    with pytest.raises(ValueError, match="max_speed"):
+        GoalFourRoomsEnv(max_speed=0.0)
+
+
+@pytest.mark.parametrize("max_speed", [1.0, 0.3])
+def test_step_size_follows_max_speed(max_speed):
+    """At full action the mass moves max_speed * dt per axis (0.05 m at 1 m/s; 0.015 m in the authors' env)."""
+    env = GoalFourRoomsEnv(max_speed=max_speed)
+    obs, _ = env.reset(seed=0)
+    start = obs["observation"].copy()
+    for _ in range(4):
+        obs, *_ = env.step(np.ones(2, dtype=np.float32))
+    step = (obs["observation"] - start) / 4
+    assert np.allclose(step, max_speed * env.dt, rtol=0.05)
 
 
 @pytest.mark.skipif(NO_GL_REASON is not None, reason=str(NO_GL_REASON))

@@ -24,6 +24,13 @@ well inside the 50-step horizon: the scripted waypoint controller
 ``sb3_gcsl.envs.scripted.FourRoomsScriptedPolicy`` ends within the success radius for 1000 of 1000 sampled
 goals and enters it after at most 24 steps.
 
+The authors' env (github dibyaghosh/room_world, a point of 4 g on slide joints with damping 1 and motors of gear 0.3,
+0.05 s per action) is the same kind of nearly-position control, three times slower: 0.3 m/s, at most 0.015 m per
+axis per action. Within 50 steps that moves at most 0.75 m per axis, so goals in the far corners of the top-right
+room (1.2 m of path from the start, more than 0.75 m along each axis) cannot be reached at all. ``max_speed=0.3``
+reproduces that speed; measured with ``python benchmarks/ablation.py`` (``docs/RESULTS.md``), it lowers GCSL's
+success (0.50 against 0.66 at 40,000 steps, seed 0), so the default keeps 1 m/s, where every goal is reachable.
+
 Start: (-0.3, -0.3) in the bottom-left room plus uniform noise of +-0.02 m per axis.
 Goals: uniform over the free space of all four rooms (the positions the centre of the mass can occupy,
 doorways included), by rejection sampling. Success: final distance to the goal < 0.08 m.
@@ -73,7 +80,7 @@ def _wall_geoms() -> str:
     return wall_geoms_xml(wall_boxes(), z=0.0, half_height=0.05)
 
 
-FOUR_ROOMS_XML = f"""
+FOUR_ROOMS_XML_TEMPLATE = f"""
 <mujoco model="four_rooms">
   <option timestep="0.01" gravity="0 0 0" integrator="implicitfast"/>
   <visual><headlight ambient="0.5 0.5 0.5"/></visual>
@@ -93,8 +100,8 @@ FOUR_ROOMS_XML = f"""
     </body>
   </worldbody>
   <actuator>
-    <motor joint="slide_x" gear="1" ctrlrange="-1 1" ctrllimited="true"/>
-    <motor joint="slide_y" gear="1" ctrlrange="-1 1" ctrllimited="true"/>
+    <motor joint="slide_x" gear="{{gear}}" ctrlrange="-1 1" ctrllimited="true"/>
+    <motor joint="slide_y" gear="{{gear}}" ctrlrange="-1 1" ctrllimited="true"/>
   </actuator>
 </mujoco>
 """
@@ -132,6 +139,7 @@ class GoalFourRoomsEnv(MujocoGoalEnv):
     :param render_mode: ``None`` or ``"rgb_array"`` (top-down orthographic view)
     :param width: width in pixels of rendered frames (84 as the paper's image experiments)
     :param height: height in pixels of rendered frames
+    :param max_speed: terminal speed per axis at full action, in m/s (1: 0.05 m per step; the authors' env: 0.3)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -142,10 +150,14 @@ class GoalFourRoomsEnv(MujocoGoalEnv):
         render_mode: str | None = None,
         width: int = 84,
         height: int = 84,
+        max_speed: float = 1.0,
     ) -> None:
+        if not max_speed > 0:
+            raise ValueError(f"max_speed must be positive, got {max_speed}")
         bound = np.full(2, ARENA_HALF_SIZE)
         super().__init__(
-            model_xml=FOUR_ROOMS_XML,
+            # The damping of 1 N s/m turns the motor force gear * action into a terminal speed of gear * action m/s
+            model_xml=FOUR_ROOMS_XML_TEMPLATE.replace("{gear}", repr(float(max_speed))),
             frame_skip=5,
             state_low=-bound,
             state_high=bound,
