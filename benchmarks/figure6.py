@@ -1,0 +1,250 @@
+"""
+The paper's Figure 6 (Section 5.4, Appendix A.5): initialising GCSL and TD3-HER with expert demonstrations on
+GoalPusher-v0.
+
+The expert is the scripted controller ``sb3_gcsl.envs.scripted.PusherScriptedPolicy`` (the paper trained a TRPO expert
+on a shaped reward); ``--demos`` of its episodes (200 in the paper, goals of the env's own distribution) are recorded
+per seed. The rows (``--methods``):
+
+- ``gcsl``: GCSL from scratch, ``zoo_hyperparams/gcsl.yml``;
+- ``gcsl_demos``: the same GCSL with the demonstrations in its buffer (``add_demonstrations``), ``--pretrain-steps``
+  gradient steps of ``train_offline`` on them (what the authors' unused ``pretrain_demos`` meant to do), then online
+  with ``learning_starts=0`` and ``random_exploration_steps=0`` (it acts with the policy learned from the
+  demonstrations from the first step);
+- ``td3``: TD3-HER from scratch, ``zoo_hyperparams/td3.yml`` (the paper's relabeling and reward,
+  ``sb3_gcsl.baselines.PaperHerReplayBuffer``);
+- ``td3_demos``: TD3-HER initialised as Appendix A.5 describes: goal-conditioned behaviour cloning of the
+  demonstrations for the actor (``--pretrain-steps`` Adam steps on the mean squared error to the expert's action, with
+  goals relabeled as GCSL's, from later states of the same episode), 200 trajectories of uniformly random actions
+  (as many as demonstrations; not counted in the env steps of the x-axis), ``--pretrain-steps`` steps of policy
+  evaluation of the behaviour-cloned actor on all of them for the critics (TD targets with the fixed actor, relabeled
+  as TD3-HER's buffer does), then TD3-HER with ``learning_starts=0`` and both kinds of data in its buffer.
+
+Every run is evaluated at step 0 (after the initialisation) and every ``--eval-freq`` env steps with the paper's
+protocol (``common.evaluate_model``: 50 greedy episodes, the same goals for every method and checkpoint of a seed); the
+expert is evaluated on the same goals once per seed (``method = expert``). Results: one row per method, seed and
+checkpoint in ``--output`` (default ``benchmarks/results/figure6.csv``); plot with ``benchmarks/plot_figure6.py``.
+Small budgets scale the warm-up settings as in ``figure3.py`` (``common.warmup_overrides``).
+
+Smoke test (about a minute) and the paper's comparison at 1e5 steps::
+
+    python benchmarks/figure6.py --timesteps 2000 --eval-freq 1000 --demos 10 --pretrain-steps 200 --eval-episodes 5 \\
+        --seeds 0 --output benchmarks/results/figure6_smoke.csv
+    python benchmarks/figure6.py --timesteps 100000 --eval-freq 10000 --seeds 0 1 2 --jobs 2
+"""
+
+import argparse
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from common import (
+    EVAL_EPISODES,
+    RESULTS_DIR,
+    describe_machine,
+    evaluate_model,
+    load_hyperparams,
+    print_table,
+    warmup_overrides,
+    write_csv,
+)
+
+ENV_ID = "GoalPusher-v0"
+METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos")
+COLUMNS = ("method", "seed", "timesteps", "success_rate", "final_distance", "wall_seconds")
+# Demonstrations and uniform trajectories of seed S use seeds disjoint from training (S) and evaluation (1000 + S)
+DEMO_SEED_OFFSET = 2000
+RANDOM_SEED_OFFSET = 3000
+
+
+def zoo_kwargs(algo: str, timesteps: int) -> dict[str, Any]:
+    """
+    The constructor arguments that ``rl_zoo3.train`` derives from ``zoo_hyperparams/<algo>.yml`` for GoalPusher-v0.
+
+    :param algo: ``gcsl`` or ``td3``
+    :param timesteps: training budget (scales the warm-up settings)
+    :return: keyword arguments of ``GCSL`` / ``TD3`` (besides policy and env)
+    """
+    import numpy as np
+    from rl_zoo3.utils import get_class_by_name
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    hyperparams = dict(load_hyperparams(algo)[ENV_ID])
+    for name in ("n_timesteps", "monitor_kwargs", "env_wrapper", "policy"):
+        hyperparams.pop(name, None)
+    for name in ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs"):
+        if isinstance(hyperparams.get(name), str):
+            hyperparams[name] = eval(hyperparams[name], {"dict": dict, "get_class_by_name": get_class_by_name})
+    if hyperparams.pop("noise_type", None) == "normal":
+        std = hyperparams.pop("noise_std")
+        hyperparams["action_noise"] = NormalActionNoise(np.zeros(2), std * np.ones(2))
+    hyperparams.update(warmup_overrides(hyperparams, timesteps))
+    return hyperparams
+
+
+def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """
+    Initialise and train one method on one seed, evaluating every ``args.eval_freq`` steps.
+
+    :param method: one of ``METHODS``
+    :param seed: training seed
+    :param args: the command line
+    :return: one row per checkpoint
+    """
+    import gymnasium as gym
+    import torch as th
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    import sb3_gcsl.envs  # noqa: F401
+    from sb3_gcsl import GCSL
+    from sb3_gcsl.demonstrations import rollout_episodes
+    from sb3_gcsl.envs.scripted import PusherScriptedPolicy
+
+    th.set_num_threads(1)
+    start = time.time()
+    rows: list[dict[str, Any]] = []
+
+    def evaluate(model: Any, timesteps: int) -> None:
+        result = evaluate_model(model, ENV_ID, seed, args.eval_episodes)
+        rows.append(
+            {
+                "method": method,
+                "seed": seed,
+                "timesteps": timesteps,
+                "success_rate": result["success_rate"],
+                "final_distance": result["final_distance"],
+                "wall_seconds": round(time.time() - start, 1),
+            }
+        )
+        print(f"{method} seed {seed} step {timesteps}: success {result['success_rate']:.2f}", flush=True)
+
+    class Checkpoints(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps % args.eval_freq == 0:
+                evaluate(self.model, self.num_timesteps)
+            return True
+
+    demos = []
+    if method.endswith("_demos"):
+        demos = rollout_episodes(gym.make(ENV_ID), PusherScriptedPolicy(), args.demos, seed=DEMO_SEED_OFFSET + seed)
+    env = gym.make(ENV_ID)
+    if method.startswith("gcsl"):
+        kwargs = zoo_kwargs("gcsl", args.timesteps)
+        if demos:
+            kwargs.update(learning_starts=0, random_exploration_steps=0)
+        model = GCSL("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)
+        if demos:
+            model.add_demonstrations(demos)
+            model.train_offline(args.pretrain_steps, log_interval=0)
+    else:
+        kwargs = zoo_kwargs("td3", args.timesteps)
+        if demos:
+            kwargs.update(learning_starts=0)
+        model = TD3("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)
+        if demos:
+            uniform = rollout_episodes(gym.make(ENV_ID), None, len(demos), seed=RANDOM_SEED_OFFSET + seed)
+            initialize_td3(model, demos, uniform, args.pretrain_steps)
+    evaluate(model, 0)
+    model.learn(args.timesteps, callback=Checkpoints())
+    if args.timesteps % args.eval_freq:
+        evaluate(model, model.num_timesteps)
+    return rows
+
+
+def initialize_td3(model: Any, demos: list[dict], uniform: list[dict], steps: int) -> None:
+    """
+    Appendix A.5's initialisation of TD3-HER: behaviour-cloned actor, then its Q-function by policy evaluation.
+
+    :param model: a TD3 model with a ``HerReplayBuffer`` (``PaperHerReplayBuffer``)
+    :param demos: expert episodes (``rollout_episodes`` dicts)
+    :param uniform: episodes of uniformly random actions
+    :param steps: gradient steps of each phase
+    """
+    import numpy as np
+    import torch as th
+    from stable_baselines3.common.utils import polyak_update
+    from torch.nn import functional as F
+
+    from sb3_gcsl import GCSLReplayBuffer
+
+    # Goal-conditioned behaviour cloning: GCSL's relabeling (goal = a later achieved goal of the same episode)
+    scale = model.policy.scale_action
+    relabeler = GCSLReplayBuffer(
+        sum(len(episode["actions"]) for episode in demos), model.observation_space, model.action_space, device="cpu"
+    )
+    relabeler.add_episodes([(episode["observations"], scale(episode["actions"])) for episode in demos])
+    for _ in range(steps):
+        batch = relabeler.sample(model.batch_size)
+        loss = F.mse_loss(model.actor(batch.observations), batch.actions)
+        model.actor.optimizer.zero_grad()
+        loss.backward()
+        model.actor.optimizer.step()
+    model.actor_target.load_state_dict(model.actor.state_dict())
+
+    # The 400 trajectories into TD3-HER's buffer, step by step as its own rollouts would be
+    buffer = model.replay_buffer
+    for episode in [*demos, *uniform]:
+        observations, length = episode["observations"], len(episode["actions"])
+        for t in range(length):
+            last = t == length - 1
+            buffer.add(
+                {key: values[t : t + 1] for key, values in observations.items()},
+                {key: values[t + 1 : t + 2] for key, values in observations.items()},
+                scale(episode["actions"][t : t + 1]),
+                np.asarray(episode["rewards"][t : t + 1]),
+                np.array([last]),
+                [{"TimeLimit.truncated": bool(last and episode["truncations"][t] and not episode["terminations"][t])}],
+            )
+
+    # Policy evaluation of the behaviour-cloned actor (fixed): TD3's critic update with its target actions
+    for _ in range(steps):
+        data = buffer.sample(model.batch_size, env=model._vec_normalize_env)
+        with th.no_grad():
+            next_actions = model.actor_target(data.next_observations)
+            next_q = th.cat(model.critic_target(data.next_observations, next_actions), dim=1).min(dim=1, keepdim=True)[0]
+            target_q = data.rewards + (1 - data.dones) * model.gamma * next_q
+        loss = sum(F.mse_loss(q, target_q) for q in model.critic(data.observations, data.actions))
+        model.critic.optimizer.zero_grad()
+        loss.backward()
+        model.critic.optimizer.step()
+        polyak_update(model.critic.parameters(), model.critic_target.parameters(), model.tau)
+
+
+def expert_rows(seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """:return: the scripted expert's evaluation on the goals of ``seed`` (the demonstrations' quality)"""
+    import sb3_gcsl.envs  # noqa: F401
+    from sb3_gcsl.envs.scripted import PusherScriptedPolicy
+
+    result = evaluate_model(PusherScriptedPolicy(), ENV_ID, seed, args.eval_episodes)
+    return [{"method": "expert", "seed": seed, "timesteps": 0, "success_rate": result["success_rate"],
+             "final_distance": result["final_distance"], "wall_seconds": 0.0}]  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--timesteps", type=int, default=100_000, help="online env steps per run")
+    parser.add_argument("--eval-freq", type=int, default=10_000)
+    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
+    parser.add_argument("--demos", type=int, default=200, help="expert episodes (the paper: 200)")
+    parser.add_argument("--pretrain-steps", type=int, default=5_000, help="gradient steps of each initialisation phase")
+    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
+    parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure6.csv")
+    args = parser.parse_args()
+
+    print(f"Figure 6 on {describe_machine()}: {args.timesteps} steps, {args.demos} demonstrations, seeds {args.seeds}")
+    rows = [row for seed in args.seeds for row in expert_rows(seed, args)]
+    runs = [(method, seed) for seed in args.seeds for method in args.methods]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        for run_rows in pool.map(run, *zip(*runs, strict=True), [args] * len(runs)):
+            rows.extend(run_rows)
+    write_csv(rows, args.output, COLUMNS)
+    print_table([row for row in rows if row["timesteps"] in (0, max(r["timesteps"] for r in rows))], COLUMNS)
+    print(f"Wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()

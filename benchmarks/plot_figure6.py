@@ -1,0 +1,94 @@
+"""
+Plot the Figure 6 benchmark (``benchmarks/figure6.py``): success rate and final distance against env steps, mean over
+seeds (line) and standard deviation (shaded), one line per method, the scripted expert as a dashed line. Prints, per
+method, the evaluation at step 0 (after the initialisation), the lowest later one and the last one (mean +- std over
+seeds): the paper's claim is that TD3-HER first drops below its behaviour-cloned start and GCSL does not::
+
+    python benchmarks/plot_figure6.py [--csv benchmarks/results/figure6.csv] [--output docs/figures/figure6.png]
+"""
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+from common import REPO, RESULTS_DIR, print_table
+
+LABELS = {
+    "gcsl": "GCSL",
+    "gcsl_demos": "GCSL + demonstrations",
+    "td3": "TD3-HER",
+    "td3_demos": "TD3-HER + demonstrations (BC actor, PE critic)",
+}
+METRICS = {"success_rate": "success rate", "final_distance": "final distance to the goal (lower is better)"}
+
+
+def plot(results: pd.DataFrame, path: Path) -> None:
+    """
+    :param results: the rows of ``figure6.csv``
+    :param path: the PNG file
+    """
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(5 * len(METRICS), 3.6))
+    expert = results[results["method"] == "expert"]
+    for ax, (metric, label) in zip(axes, METRICS.items(), strict=True):
+        for method, name in LABELS.items():
+            runs = results[results["method"] == method]
+            if runs.empty:
+                continue
+            stats = runs.groupby("timesteps")[metric].agg(["mean", "std"]).fillna(0.0)
+            (line,) = ax.plot(stats.index, stats["mean"], marker=".", label=f"{name} ({runs['seed'].nunique()} seeds)")
+            ax.fill_between(
+                stats.index, stats["mean"] - stats["std"], stats["mean"] + stats["std"], color=line.get_color(), alpha=0.2
+            )
+        if not expert.empty:
+            ax.axhline(expert[metric].mean(), color="black", linestyle="--", linewidth=1, label="scripted expert")
+        ax.set_xlabel("env steps (after the initialisation)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("GoalPusher-v0: initialising from demonstrations (paper Figure 6)", fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def summary_rows(results: pd.DataFrame) -> list[dict[str, str]]:
+    """:return: per method, the success rate at step 0, the lowest later evaluation and the last one (mean +- std)"""
+    rows = []
+    for method, name in LABELS.items():
+        runs = results[results["method"] == method]
+        if runs.empty:
+            continue
+        by_step = runs.groupby("timesteps")["success_rate"]
+        means, stds = by_step.mean(), by_step.std(ddof=0).fillna(0.0)
+        later = means.drop(index=0, errors="ignore")
+        low = later.idxmin() if not later.empty else 0
+        rows.append(
+            {
+                "method": name,
+                "seeds": str(runs["seed"].nunique()),
+                "start (step 0)": f"{means.get(0, float('nan')):.2f} ± {stds.get(0, float('nan')):.2f}",
+                "lowest later": f"{means[low]:.2f} ± {stds[low]:.2f} (step {low})",
+                "last": f"{means.iloc[-1]:.2f} ± {stds.iloc[-1]:.2f} (step {means.index[-1]})",
+            }
+        )
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "figure6.csv")
+    parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "figure6.png")
+    args = parser.parse_args()
+    results = pd.read_csv(args.csv)
+    plot(results, args.output)
+    print_table(summary_rows(results), ["method", "seeds", "start (step 0)", "lowest later", "last"])
+    print(f"Wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()
