@@ -367,6 +367,27 @@ def test_train_offline_never_touches_the_env_and_learn_continues():
     assert model.replay_buffer.pos == 140
 
 
+def test_wgcsl_learns_from_demonstrations_offline():
+    # WGCSL's value targets read the next row of an episode's column: the demonstrations' rows are contiguous
+    from sb3_gcsl import WGCSL
+
+    env = CountingEnv(gym.make("PointGoal-v0"))
+    model = WGCSL("MultiInputPolicy", env, seed=0, **SMALL)
+    episodes = point_episodes(3)
+    model.add_demonstrations(episodes)
+    steps = {
+        (*episode["observations"]["observation"][t], *episode["observations"]["observation"][t + 1])
+        for episode in episodes
+        for t in range(20)
+    }
+    samples, following = model.replay_buffer.sample_with_next(512)
+    state, next_state = samples.observations["observation"].numpy(), following.observations["observation"].numpy()
+    has_next = following.has_next.numpy()
+    assert has_next.any() and all((*s, *n) in steps for s, n in zip(state[has_next], next_state[has_next], strict=True))
+    model.train_offline(20)
+    assert (env.n_steps, model._n_updates) == (0, 20)
+
+
 def test_train_offline_logs_and_callbacks(tmp_path):
     model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, **SMALL)
     model.add_demonstrations(point_episodes(5))
