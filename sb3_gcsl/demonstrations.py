@@ -481,7 +481,7 @@ def record_dataset(
     ``MINARI_DATASETS_PATH``, by default ``~/.minari/datasets``). Only Minari's storage is used, not its
     ``DataCollector``, so ``minari[create]`` (JAX) is not needed.
 
-    :param env: a goal env or its registered id (``sb3_gcsl.envs`` registers the paper's envs)
+    :param env: a goal env or its id (the paper's envs and gymnasium-robotics' are registered when needed)
     :param policy: a GCSL model, a ``sb3_gcsl.envs.scripted.ScriptedGoalPolicy``, anything with SB3's ``predict``, or
         None for uniformly random actions
     :param n_episodes: number of episodes
@@ -497,9 +497,7 @@ def record_dataset(
     minari = _import_minari()
     from minari.data_collector.episode_buffer import EpisodeBuffer
 
-    import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
-
-    env = gym.make(env) if isinstance(env, str) else env
+    env = _make_env(env) if isinstance(env, str) else env
     episodes = rollout_episodes(env, policy, n_episodes, noise, seed, deterministic)
     buffers = [EpisodeBuffer(id=index, infos={}, **episode) for index, episode in enumerate(episodes)]
     policy_name = "uniform random actions" if policy is None else type(policy).__name__
@@ -531,12 +529,33 @@ def record_dataset(
         )
 
 
+def _make_env(env_id: str) -> gym.Env:
+    """``gym.make``, registering gymnasium-robotics' envs (Fetch, PointMaze) first when ``env_id`` is not registered."""
+    import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
+
+    if env_id not in gym.registry:
+        try:
+            import gymnasium_robotics
+        except ImportError:
+            pass
+        else:
+            gym.register_envs(gymnasium_robotics)
+    return gym.make(env_id)
+
+
 def _scripted_policy(env_id: str) -> Any:
     from sb3_gcsl.envs import scripted
 
-    policies = {"GoalFourRooms-v0": scripted.FourRoomsScriptedPolicy, "GoalPusher-v0": scripted.PusherScriptedPolicy}
+    policies = {
+        "GoalFourRooms-v0": scripted.FourRoomsScriptedPolicy,
+        "GoalPusher-v0": scripted.PusherScriptedPolicy,
+        "FetchReach-v4": scripted.FetchReachScriptedPolicy,
+    }
     if env_id not in policies:
-        raise ValueError(f"No scripted expert for {env_id}; pass --expert MODEL.zip (a trained GCSL model).")
+        raise ValueError(
+            f"No scripted expert for {env_id} (there are for {list(policies)}); pass --expert MODEL.zip (a trained GCSL "
+            "model), or --kinds random."
+        )
     return policies[env_id]()
 
 
@@ -560,9 +579,6 @@ def main(argv: Sequence[str] | None = None) -> None:
     if args.datasets_path is not None:
         os.environ["MINARI_DATASETS_PATH"] = os.path.abspath(args.datasets_path)
     minari = _import_minari()
-
-    import sb3_gcsl.envs  # noqa: F401
-
     for env_id in args.env:
         if args.expert is not None:
             from sb3_gcsl.gcsl import GCSL

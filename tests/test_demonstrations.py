@@ -497,6 +497,18 @@ def test_command_writes_the_datasets(capsys, tmp_path):
     assert (tmp_path / "elsewhere" / "gcsl" / "GoalPusher" / "expert-v0").is_dir()
 
 
+def test_fetch_reach_expert_dataset():
+    main(["--env", "FetchReach-v4", "--episodes", "2", "--kinds", "expert"])
+    dataset = minari.load_dataset("gcsl/FetchReach/expert-v0")
+    episode = next(iter(dataset.iterate_episodes()))
+    distance = np.linalg.norm(episode.observations["achieved_goal"][-1] - episode.observations["desired_goal"][-1])
+    assert distance < 0.05  # FetchReach's success threshold
+    env = dataset.recover_environment()  # gymnasium-robotics is registered
+    model = GCSL("MultiInputPolicy", env, **SMALL)
+    with pytest.warns(UserWarning, match="nearest"):
+        assert model.add_demonstrations(dataset) == 100
+
+
 # --- Demonstrations help (paper Section 5.4) ---
 
 
