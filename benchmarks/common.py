@@ -6,6 +6,7 @@ functions that need them import them.
 """
 
 import csv
+import json
 import os
 import platform
 import subprocess
@@ -115,6 +116,28 @@ def write_csv(
     return path
 
 
+def write_json(data: Any, path: Path | str) -> Path:
+    """
+    Write ``data`` as JSON atomically: to a temporary file in the same folder, renamed over ``path``, so that a
+    process killed while writing leaves the previous file (or none), never a partial one.
+
+    :param data: a JSON-serialisable object
+    :param path: the file
+    :return: the path written
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data))
+    os.replace(tmp, path)
+    return path
+
+
+def read_json(path: Path | str) -> Any:
+    """:return: the JSON object in ``path``, or None if there is no such file"""
+    path = Path(path)
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
 def success_rate(successes: Iterable[Any]) -> float:
     """:return: the fraction of true values (``"True"`` strings count, as in ``monitor.csv``)"""
     return float(np.mean([success in (True, "True", 1) for success in successes]))
@@ -125,7 +148,7 @@ def success_rate(successes: Iterable[Any]) -> float:
 
 def load_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
     """
-    :param algo: zoo algorithm name
+    :param algo: zoo algorithm name, or the name of another file in ``zoo_hyperparams/`` (``td3_sb3her``)
     :return: the entries of ``zoo_hyperparams/<algo>.yml`` by env id
     """
     import yaml
@@ -163,6 +186,7 @@ def zoo_train_command(
     log_folder: Path | str,
     params: Sequence[tuple[str, Any]] = (),
     extra: Sequence[str] = (),
+    conf: str | None = None,
 ) -> list[str]:
     """
     The ``python -m rl_zoo3.train`` command line of a run, as a user types it (from the repository root): the
@@ -176,11 +200,13 @@ def zoo_train_command(
     :param log_folder: the zoo's ``-f`` folder
     :param params: ``-params`` overrides of the hyperparameter file, as ``(name, value)``
     :param extra: more zoo options, placed after ``-n`` (e.g. ``("--save-freq", "1000")``)
+    :param conf: the hyperparameter file's name in ``zoo_hyperparams/`` without ``.yml`` (default: ``algo``; e.g.
+        ``td3_sb3her`` for TD3 with SB3's HER)
     :return: the command, starting with ``python``
     """
     command = [
         "python", "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", "sb3_gcsl.envs",
-        "-conf", f"zoo_hyperparams/{algo}.yml", "--seed", str(seed), "-n", str(timesteps), *extra,
+        "-conf", f"zoo_hyperparams/{conf or algo}.yml", "--seed", str(seed), "-n", str(timesteps), *extra,
         "--eval-freq", "-1", "--num-threads", "1", "-f", str(log_folder),
     ]  # fmt: skip
     if params:

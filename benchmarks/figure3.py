@@ -1,36 +1,57 @@
 """
-The paper's Figure 3: GCSL against TD3 + HER and TRPO on the state-based tasks, trained through the RL Zoo.
+The paper's Figure 3: GCSL against TD3-HER and TRPO on the state-based tasks, trained through the RL Zoo.
 
-Every (algorithm, env) pair with an entry in ``zoo_hyperparams/<algo>.yml`` (GCSL also has GoalLunarLander-v0, with
-discrete actions, which TD3 cannot take) is trained for each seed by exactly the command a user would type::
+The rows (``--algos``), each a hyperparameter file ``zoo_hyperparams/NAME.yml`` for a zoo algorithm:
 
-    python -m rl_zoo3.train --algo ALGO --env ENV --gym-packages sb3_gcsl.envs -conf zoo_hyperparams/ALGO.yml \\
-        --seed S -n TIMESTEPS --save-freq EVAL_FREQ --eval-freq -1 --num-threads 1 -f LOG_FOLDER/ALGO_ENV_seedS \\
+- ``gcsl``: GCSL (``--algo gcsl``);
+- ``td3``: "TD3-HER (paper)", TD3 with the paper's relabeling and reward (``sb3_gcsl.baselines.PaperHerReplayBuffer``,
+  Appendix A.2);
+- ``td3_sb3her``: "TD3 + SB3 HER", TD3 with SB3's own ``HerReplayBuffer`` (``--algo td3``), what SB3 users run;
+- ``trpo``: TRPO (sb3-contrib) on the paper's indicator reward.
+
+Every (row, env) pair with an entry in the row's file (GCSL also has GoalLunarLander-v0, with discrete actions, which
+TD3 cannot take) is trained for each seed with the training a user gets from::
+
+    python -m rl_zoo3.train --algo ALGO --env ENV --gym-packages sb3_gcsl.envs -conf zoo_hyperparams/NAME.yml \\
+        --seed S -n TIMESTEPS --save-freq EVAL_FREQ --eval-freq -1 --num-threads 1 -f LOG_FOLDER/NAME_ENV_seedS_nTIMESTEPS \\
         [-params random_exploration_steps:R learning_starts:L]
 
-``--save-freq`` makes the zoo save a checkpoint every ``EVAL_FREQ`` steps; each checkpoint (and the final model,
-when the budget is not a multiple of ``EVAL_FREQ``) is then evaluated with the paper's protocol
-(``common.evaluate_checkpoint``, i.e. :func:`sb3_gcsl.common.evaluation.evaluate_goal_policy`): 50 greedy episodes,
-distance to the goal at the last step and success. The zoo's own ``EvalCallback`` (``--eval-freq``) records episode
-returns, not the final distance, and is switched off. ``wall_seconds`` is the time from the start of the training
-process to the checkpoint's file (zoo start-up included, evaluation excluded). One row per evaluation goes to
-``benchmarks/results/summary.csv``, which is rewritten after every finished run, so an interrupted benchmark keeps
-what it has. A run whose folder already holds its final model is evaluated again without training.
+run through ``benchmarks/resumable_train.py`` (rl_zoo3's own ``train()``, made resumable): the model is saved every
+``EVAL_FREQ`` steps (default 10,000, as the paper's curves), and a resume point (model and replay buffer) as often.
+Each checkpoint (and the final model, when the budget is not a multiple of ``EVAL_FREQ``) is then evaluated with the
+paper's protocol (``common.evaluate_checkpoint``, i.e. :func:`sb3_gcsl.common.evaluation.evaluate_goal_policy`): 50
+greedy episodes, distance to the goal at the last step and success. The zoo's own ``EvalCallback`` records episode
+returns, not the final distance, and is switched off. ``wall_seconds`` is the training time up to the checkpoint,
+over all the segments of an interrupted run (zoo start-up included, evaluation excluded).
 
-Budgets: without ``--timesteps`` each run uses the hyperparameter file's ``n_timesteps`` (the paper's 2e5 steps,
-1e6 for pushing). A smaller ``--timesteps`` also scales the warm-up settings, which would otherwise take the whole
-budget: ``random_exploration_steps = min(file value, timesteps // 10)`` (GCSL's uniformly random first steps, 10,000
-in the file) and ``learning_starts = min(file value, timesteps // 20)`` (GCSL and TD3, 1,000 in the file), passed as
-``-params`` overrides. Smoke test and the run of ``docs/RESULTS.md``::
+Stopping and rerunning: a run stopped at any point (Ctrl-C, SIGKILL, a lost machine) resumes from its last resume
+point when the same command is rerun, and ends with the same number of steps; finished runs (their evaluations are in
+``LOG_FOLDER/.../evaluations.json``) are neither trained nor evaluated again. ``summary.csv`` only gains rows: each
+finished run's rows are merged into it (one row per algo, env, seed, budget and evaluation step; rows already there are
+kept as they are), and the file is replaced atomically.
+
+Where the runs go: a local process pool (``--jobs`` runs at a time, one thread each), or a Ray cluster
+(``--ray-address``; ``pip install "sb3-gcsl[cluster]"``): every run is one Ray task of one CPU, and the results come
+back to this process, which writes ``summary.csv``. Every node needs the same Python environment and this checkout at
+the same path; ``--log-folder`` must be on storage all nodes share for a run to resume on another node.
+
+Budgets: without ``--timesteps`` each run uses the hyperparameter file's ``n_timesteps`` (the paper's 2e5 steps, 1e6
+for pushing). A smaller ``--timesteps`` also scales the warm-up settings, which would otherwise take the whole budget:
+``random_exploration_steps = min(file value, timesteps // 10)`` (GCSL's uniformly random first steps, 10,000 in the
+file) and ``learning_starts = min(file value, timesteps // 20)`` (GCSL and TD3, 1,000 in the file), passed as
+``-params`` overrides. Smoke test, the 15,000-step run of ``docs/RESULTS.md``, and the paper's budgets::
 
     python benchmarks/figure3.py --seeds 1 --timesteps 2000 --eval-freq 1000 --log-folder logs/figure3_smoke
-    python benchmarks/figure3.py --seeds 3 --timesteps 20000 --eval-freq 5000 --jobs 2
+    python benchmarks/figure3.py --seeds 3 --timesteps 15000 --eval-freq 2500 --jobs 2
+    python benchmarks/figure3.py --seeds 3 --jobs 2
 """
 
 import argparse
-import json
-import re
-import shutil
+import csv
+import fcntl
+import os
+import time
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,16 +63,46 @@ from common import (
     RESULTS_DIR,
     evaluate_checkpoint,
     load_hyperparams,
+    read_json,
     run_zoo,
     warmup_overrides,
     write_csv,
+    write_json,
     zoo_train_command,
 )
 
-ALGOS = ("gcsl", "td3", "trpo")
+
+@dataclass(frozen=True)
+class Method:
+    """
+    One row of Figure 3.
+
+    :param name: the hyperparameter file ``zoo_hyperparams/<name>.yml``, and the row's ``algo`` in ``summary.csv``
+    :param algo: zoo algorithm (``--algo``)
+    :param label: the row's name in plots and tables
+    """
+
+    name: str
+    algo: str
+    label: str
+
+
+METHODS = {
+    method.name: method
+    for method in (
+        Method("gcsl", "gcsl", "GCSL"),
+        Method("td3", "td3", "TD3-HER (paper)"),
+        Method("td3_sb3her", "td3", "TD3 + SB3 HER"),
+        Method("trpo", "trpo", "TRPO"),
+    )
+}
+ALGOS = tuple(METHODS)
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0", "GoalLunarLander-v0")
-SUMMARY_COLUMNS = ("algo", "env", "seed", "timesteps", "success_rate", "final_distance", "wall_seconds")
-TIMING_FILE = "figure3_timing.json"
+SUMMARY_COLUMNS = ("algo", "env", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds")
+# One summary row per evaluation of a run
+ROW_KEY = ("algo", "env", "seed", "budget", "timesteps")
+# Files of a run's folder: its settings, the runner's state folder, the evaluations of a finished run
+SETTINGS_FILE, STATE_DIR, EVALUATIONS_FILE = "run.json", "run_state", "evaluations.json"
 
 
 @dataclass(frozen=True)
@@ -59,7 +110,7 @@ class Run:
     """
     One training run of the benchmark.
 
-    :param algo: zoo algorithm name
+    :param algo: the row's name (a key of :data:`METHODS`)
     :param env_id: environment id
     :param seed: random seed
     :param timesteps: training budget
@@ -75,8 +126,8 @@ class Run:
 
 def plan_runs(algos: list[str], envs: list[str], seeds: list[int], timesteps: int | None) -> list[Run]:
     """
-    :param algos: zoo algorithm names
-    :param envs: environment ids; pairs without an entry in the algorithm's hyperparameter file are skipped
+    :param algos: row names (keys of :data:`METHODS`)
+    :param envs: environment ids; pairs without an entry in the row's hyperparameter file are skipped
     :param seeds: random seeds
     :param timesteps: budget of every run, or None for the hyperparameter files' ``n_timesteps``
     :return: the runs, seed by seed (so that an interrupted benchmark has whole seeds)
@@ -99,10 +150,18 @@ def zoo_command(run: Run, eval_freq: int, log_folder: Path) -> list[str]:
     :param run: the run
     :param eval_freq: checkpoint (evaluation) frequency in env steps
     :param log_folder: the zoo's ``-f`` folder for this run
-    :return: the ``python -m rl_zoo3.train`` command line of the run
+    :return: the ``python -m rl_zoo3.train`` command line whose training the run is
     """
+    method = METHODS[run.algo]
     return zoo_train_command(
-        run.algo, run.env_id, run.seed, run.timesteps, log_folder, run.overrides, extra=("--save-freq", str(eval_freq))
+        method.algo,
+        run.env_id,
+        run.seed,
+        run.timesteps,
+        log_folder,
+        run.overrides,
+        extra=("--save-freq", str(eval_freq)),
+        conf=method.name,
     )
 
 
@@ -110,53 +169,83 @@ def run_folder(run: Run, log_folder: Path) -> Path:
     """
     :param run: the run
     :param log_folder: the benchmark's log folder
-    :return: the zoo's ``-f`` folder for this run (one per run, so the zoo's experiment id is always 1)
+    :return: the zoo's ``-f`` folder for this run (one per run and budget)
     """
-    return log_folder / f"{run.algo}_{run.env_id}_seed{run.seed}"
+    return log_folder / f"{run.algo}_{run.env_id}_seed{run.seed}_n{run.timesteps}"
 
 
-def train(run: Run, eval_freq: int, log_folder: Path) -> tuple[Path, float]:
+def check_settings(run: Run, eval_freq: int, log_folder: Path) -> None:
     """
-    Train one run through the zoo, unless its folder already holds the final model; an unfinished one starts again.
+    Record the run's settings in its folder, or check that they are those it was started with.
 
     :param run: the run
     :param eval_freq: checkpoint frequency in env steps
     :param log_folder: the benchmark's log folder
-    :return: the zoo's experiment folder (checkpoints, final model) and the start time of training (epoch seconds)
+    :raises ValueError: if the folder holds the same run started with other settings
     """
     folder = run_folder(run, log_folder)
-    experiment = folder / run.algo / f"{run.env_id}_1"
-    timing_path = folder / TIMING_FILE
-    if (experiment / f"{run.env_id}.zip").is_file() and timing_path.is_file():
-        return experiment, json.loads(timing_path.read_text())["start"]
-    shutil.rmtree(folder, ignore_errors=True)  # an unfinished run starts again (the zoo would add an experiment)
-    folder.mkdir(parents=True)
-    start = run_zoo(zoo_command(run, eval_freq, folder), log_path=folder / "train.log")
-    timing_path.write_text(json.dumps({"start": start}))
-    return experiment, start
+    settings = {"eval_freq": eval_freq, "overrides": [list(override) for override in run.overrides]}
+    saved = read_json(folder / SETTINGS_FILE)
+    if saved is None:
+        folder.mkdir(parents=True, exist_ok=True)
+        write_json(settings, folder / SETTINGS_FILE)
+    elif saved != settings:
+        raise ValueError(
+            f"{folder} holds this run started with {saved}, not {settings}: rerun with those settings to resume it, "
+            "or use another --log-folder"
+        )
 
 
-def checkpoints(experiment: Path, run: Run, eval_freq: int) -> list[tuple[int | None, Path]]:
+def train(run: Run, eval_freq: int, log_folder: Path) -> Path:
     """
-    :param experiment: the zoo's experiment folder
+    Train one run to its budget through ``benchmarks/resumable_train.py``: from its last resume point if it has one,
+    not at all if it is finished.
+
     :param run: the run
     :param eval_freq: checkpoint frequency in env steps
-    :return: ``(timesteps, path)`` of the checkpoints within the budget in order, then ``(None, final model)`` if the
-        budget is not a multiple of ``eval_freq`` (its timesteps are then the model's ``num_timesteps``)
+    :param log_folder: the benchmark's log folder
+    :return: the runner's state folder (checkpoints, ``final.json``)
     """
+    folder = run_folder(run, log_folder)
+    state_dir = folder / STATE_DIR
+    zoo_args = zoo_command(run, eval_freq, folder)[3:]  # after "python -m rl_zoo3.train"
+    save_freq = zoo_args.index("--save-freq")
+    del zoo_args[save_freq : save_freq + 2]  # the runner saves the checkpoints itself
+    segment = len(list(folder.glob("train_*.log"))) + 1
+    command = [
+        "python", "benchmarks/resumable_train.py", str(state_dir), "--eval-freq", str(eval_freq),
+        "--started-at", repr(time.time()), "--", *zoo_args,
+    ]  # fmt: skip
+    run_zoo(command, log_path=folder / f"train_{segment}.log")
+    return state_dir
+
+
+def checkpoints(state_dir: Path, run: Run, eval_freq: int) -> list[tuple[Path, int | None, float]]:
+    """
+    :param state_dir: the runner's state folder of a finished run
+    :param run: the run
+    :param eval_freq: checkpoint frequency in env steps
+    :return: ``(path, timesteps, wall seconds)`` of the checkpoints within the budget in order, then the final model
+        with ``timesteps`` None (they are the model's ``num_timesteps``) if the budget is not a multiple of
+        ``eval_freq``
+    """
+    import resumable_train
+
     found = []
-    for path in experiment.glob("rl_model_*_steps.zip"):
-        match = re.fullmatch(r"rl_model_(\d+)_steps\.zip", path.name)
-        # on-policy algorithms overshoot the budget to a whole rollout: their later checkpoints are left out
-        if match and int(match.group(1)) % eval_freq == 0 and int(match.group(1)) <= run.timesteps:
-            found.append((int(match.group(1)), path))
-    final: list[tuple[int | None, Path]] = [(None, experiment / f"{run.env_id}.zip")] if run.timesteps % eval_freq else []
-    return [*sorted(found), *final]
+    for step in range(eval_freq, run.timesteps + 1, eval_freq):
+        path = resumable_train.checkpoint_path(state_dir, step)
+        if path.is_file():
+            found.append((path, step, read_json(path.with_suffix(".json"))["wall_seconds"]))
+    if run.timesteps % eval_freq:
+        final = read_json(state_dir / resumable_train.FINAL_FILE)
+        found.append((Path(final["model"]), None, final["wall_seconds"]))
+    return found
 
 
 def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: int) -> list[dict[str, Any]]:
     """
-    Train one run (if needed), then evaluate every checkpoint with the paper's protocol.
+    Train one run (if needed), then evaluate every checkpoint with the paper's protocol; a finished run's rows
+    come from its ``evaluations.json``. Holds a lock on the run's folder meanwhile (a second process waits).
 
     :param run: the run
     :param eval_freq: checkpoint frequency in env steps
@@ -164,36 +253,107 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
     :param n_eval_episodes: greedy episodes per evaluation
     :return: one summary row per evaluation
     """
-    # Imported here, so that importing this module (benchmarks/plot_figure3.py does) loads neither torch nor the zoo
-    import torch as th
+    folder = run_folder(run, log_folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        finished = read_json(folder / EVALUATIONS_FILE)
+        if finished is not None:
+            return finished
+        # Imported here, so that importing this module (benchmarks/plot_figure3.py does) loads neither torch nor the zoo
+        import torch as th
 
-    th.set_num_threads(1)
-    experiment, start = train(run, eval_freq, log_folder)
-    rows = []
-    for timesteps, path in checkpoints(experiment, run, eval_freq):
-        num_timesteps, result = evaluate_checkpoint(run.algo, path, run.env_id, run.seed, n_eval_episodes)
-        rows.append(
-            {
-                "algo": run.algo,
-                "env": run.env_id,
-                "seed": run.seed,
-                "timesteps": num_timesteps if timesteps is None else timesteps,
-                "success_rate": round(result["success_rate"], 4),
-                "final_distance": round(result["final_distance"], 4),
-                "wall_seconds": round(path.stat().st_mtime - start, 1),
-            }
-        )
-    return rows
+        th.set_num_threads(1)
+        state_dir = train(run, eval_freq, log_folder)
+        rows = []
+        for path, timesteps, wall_seconds in checkpoints(state_dir, run, eval_freq):
+            num_timesteps, result = evaluate_checkpoint(METHODS[run.algo].algo, path, run.env_id, run.seed, n_eval_episodes)
+            rows.append(
+                {
+                    "algo": run.algo,
+                    "env": run.env_id,
+                    "seed": run.seed,
+                    "budget": run.timesteps,
+                    "timesteps": num_timesteps if timesteps is None else timesteps,
+                    "success_rate": round(result["success_rate"], 4),
+                    "final_distance": round(result["final_distance"], 4),
+                    "wall_seconds": round(wall_seconds, 1),
+                }
+            )
+        write_json(rows, folder / EVALUATIONS_FILE)
+        return rows
 
 
-def write_summary(rows: list[dict[str, Any]], path: Path) -> None:
+def _row_key(row: dict[str, Any]) -> tuple[str, ...]:
+    return tuple(str(row.get(column, "")) for column in ROW_KEY)
+
+
+def _row_order(row: dict[str, Any]) -> tuple[Any, ...]:
+    algo_order = ALGOS.index(row["algo"]) if row["algo"] in ALGOS else len(ALGOS)
+    env_order = ENVS.index(row["env"]) if row["env"] in ENVS else len(ENVS)
+    return algo_order, row["algo"], env_order, row["env"], *(int(row.get(column) or 0) for column in ROW_KEY[2:])
+
+
+def merge_summary(rows: list[dict[str, Any]], path: Path) -> int:
     """
+    Add the rows that ``path`` does not have yet (by :data:`ROW_KEY`); the file's own rows stay as they are. The file
+    is rewritten sorted, under a temporary name renamed over it.
+
     :param rows: summary rows
-    :param path: the CSV file, rewritten
+    :param path: the CSV file (created if missing)
+    :return: the number of rows added
     """
-    order = {name: i for i, name in enumerate(ALGOS)}
-    rows = sorted(rows, key=lambda row: (order[row["algo"]], ENVS.index(row["env"]), row["seed"], row["timesteps"]))
-    write_csv(rows, path, SUMMARY_COLUMNS)
+    existing = []
+    if path.is_file():
+        with open(path, newline="") as file:
+            existing = list(csv.DictReader(file))
+    keys = {_row_key(row) for row in existing}
+    added = [row for row in rows if _row_key(row) not in keys]
+    if added or not path.is_file():
+        tmp = path.with_name(f".{path.name}.tmp")
+        write_csv(sorted([*existing, *added], key=_row_order), tmp, SUMMARY_COLUMNS)
+        os.replace(tmp, path)
+    return len(added)
+
+
+def run_locally(runs: list[Run], args: argparse.Namespace, log_folder: Path) -> Iterator[tuple[Run, list[dict]]]:
+    """
+    :param runs: the runs
+    :param args: the command-line arguments (``--jobs``, ``--eval-freq``, ``--eval-episodes``)
+    :param log_folder: the benchmark's log folder
+    :return: each run with its rows, as the runs finish
+    """
+    with ProcessPoolExecutor(max_workers=args.jobs) as executor:
+        futures = {executor.submit(evaluate_run, run, args.eval_freq, log_folder, args.eval_episodes): run for run in runs}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+
+
+def run_on_ray(runs: list[Run], args: argparse.Namespace, log_folder: Path) -> Iterator[tuple[Run, list[dict]]]:
+    """
+    One Ray task (one CPU) per run on the cluster at ``args.ray_address``; the workers import this module and
+    ``common`` from this checkout's ``benchmarks`` folder (the same path on every node).
+
+    :param runs: the runs
+    :param args: the command-line arguments (``--ray-address``, ``--eval-freq``, ``--eval-episodes``)
+    :param log_folder: the benchmark's log folder
+    :return: each run with its rows, as the runs finish
+    """
+    try:
+        import ray
+    except ImportError as error:
+        raise ImportError('--ray-address needs Ray: pip install "sb3-gcsl[cluster]"') from error
+
+    runtime_env = {"env_vars": {"PYTHONPATH": str(Path(__file__).resolve().parent), "OMP_NUM_THREADS": "1"}}
+    ray.init(address=args.ray_address, runtime_env=runtime_env, log_to_driver=False)
+    try:
+        task = ray.remote(num_cpus=1)(evaluate_run)
+        pending = {task.remote(run, args.eval_freq, log_folder, args.eval_episodes): run for run in runs}
+        while pending:
+            [done], _ = ray.wait(list(pending), num_returns=1)
+            yield pending.pop(done), ray.get(done)
+    finally:
+        ray.shutdown()
 
 
 def main() -> None:
@@ -202,35 +362,36 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, help="budget of every run (default: the files' n_timesteps)")
     parser.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every this many env steps")
     parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="greedy episodes per evaluation")
-    parser.add_argument("--algos", nargs="+", default=list(ALGOS), choices=ALGOS)
+    parser.add_argument("--algos", nargs="+", default=list(ALGOS), choices=ALGOS, help="rows: zoo_hyperparams/ALGO.yml")
     parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS)
     parser.add_argument("--jobs", type=int, default=1, help="runs trained in parallel (one thread each)")
+    parser.add_argument("--ray-address", help="run on this Ray cluster ('auto', 'HOST:6379', 'ray://HOST:10001')")
     parser.add_argument("--log-folder", type=Path, default=REPO / "logs" / "figure3", help="zoo logs (git-ignored)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "summary.csv")
     args = parser.parse_args()
     if args.eval_freq < 1 or (args.timesteps is not None and args.timesteps < args.eval_freq):
         parser.error("--eval-freq must be at least 1 and at most --timesteps")
+    if args.jobs < 1:
+        parser.error("--jobs must be at least 1")
 
     runs = plan_runs(args.algos, args.envs, list(range(args.seeds)), args.timesteps)
     log_folder = args.log_folder.resolve()
-    rows: list[dict[str, Any]] = []
-    with ProcessPoolExecutor(max_workers=args.jobs) as executor:
-        futures = {}
-        for run in runs:
-            print(" ".join(zoo_command(run, args.eval_freq, run_folder(run, log_folder))), flush=True)
-            futures[executor.submit(evaluate_run, run, args.eval_freq, log_folder, args.eval_episodes)] = run
-        for future in as_completed(futures):
-            run = futures[future]
-            run_rows = future.result()
-            rows += run_rows
-            write_summary(rows, args.output)
-            last = run_rows[-1]
-            print(
-                f"done {run.algo} {run.env_id} seed {run.seed}: {last['timesteps']} steps, "
-                f"success {last['success_rate']:.2f}, "
-                f"final distance {last['final_distance']:.3f}, {last['wall_seconds']:.0f} s",
-                flush=True,
-            )
+    for run in runs:
+        try:
+            check_settings(run, args.eval_freq, log_folder)
+        except ValueError as error:
+            parser.error(str(error))
+        print(" ".join(zoo_command(run, args.eval_freq, run_folder(run, log_folder))), flush=True)
+    results = run_on_ray if args.ray_address else run_locally
+    for run, rows in results(runs, args, log_folder):
+        added = merge_summary(rows, args.output)
+        last = rows[-1]
+        print(
+            f"done {run.algo} {run.env_id} seed {run.seed}: {last['timesteps']} steps, "
+            f"success {last['success_rate']:.2f}, final distance {last['final_distance']:.3f}, "
+            f"{last['wall_seconds']:.0f} s ({added} new rows in {args.output})",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

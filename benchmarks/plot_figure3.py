@@ -1,8 +1,9 @@
 """
 Plot the Figure 3 benchmark (``benchmarks/figure3.py``) and write its table into ``docs/RESULTS.md``.
 
-Reads ``benchmarks/results/summary.csv`` and draws, like the paper's Figure 3, the mean over seeds (line) and the
-standard deviation (shaded) against env steps, one panel per env and one line per algorithm:
+Reads ``benchmarks/results/summary.csv`` (for each algorithm and env, the runs of its largest budget) and draws, like
+the paper's Figure 3, the mean over seeds (line) and the standard deviation (shaded) against env steps, one panel per
+env and one line per algorithm:
 ``docs/figures/figure3_success.png`` (success rate) and ``docs/figures/figure3_distance.png`` (final distance to
 the goal). In ``docs/RESULTS.md`` it replaces the text between the ``<!-- figure3:begin -->`` and
 ``<!-- figure3:end -->`` markers (or appends it, markers included) with the table of the last evaluation of each
@@ -24,9 +25,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
 from common import REPO, RESULTS_DIR, describe_machine, load_hyperparams, warmup_overrides
-from figure3 import ALGOS, ENVS, Run, run_folder, zoo_command
+from figure3 import ALGOS, ENVS, METHODS, Run, run_folder, zoo_command
 
-LABELS = {"gcsl": "GCSL", "td3": "TD3-HER", "trpo": "TRPO"}
+LABELS = {name: method.label for name, method in METHODS.items()}
 # summary column -> (axis label, PNG name suffix)
 METRICS = {
     "success_rate": ("success rate", "success"),
@@ -138,7 +139,7 @@ def results_section(summary: pd.DataFrame, figure_dir: Path) -> str:
         "runs, for each seed S, these zoo commands (`-params`: the warm-up settings scaled to the budget, see",
         "`benchmarks/figure3.py`):",
         "",
-        "```bash",
+        "```text",
     ]
     for algo in algos:
         hyperparams = load_hyperparams(algo)
@@ -151,6 +152,17 @@ def results_section(summary: pd.DataFrame, figure_dir: Path) -> str:
                 )
     lines += ["```", END]
     return "\n".join(lines)
+
+
+def longest_runs(summary: pd.DataFrame) -> pd.DataFrame:
+    """
+    :param summary: the rows of ``summary.csv``, which may hold runs of several budgets (its ``budget`` column)
+    :return: for each (algo, env), the rows of its largest budget only
+    """
+    if "budget" not in summary:
+        return summary
+    largest = summary.groupby(["algo", "env"])["budget"].transform("max")
+    return summary[summary["budget"] == largest]
 
 
 def write_results(section: str, path: Path) -> None:
@@ -173,7 +185,7 @@ def main() -> None:
     parser.add_argument("--results", type=Path, default=REPO / "docs" / "RESULTS.md")
     args = parser.parse_args()
 
-    summary = pd.read_csv(args.summary)
+    summary = longest_runs(pd.read_csv(args.summary))
     for metric, (_, suffix) in METRICS.items():
         plot_metric(summary, metric, args.figure_dir / f"figure3_{suffix}.png")
     write_results(results_section(summary, args.figure_dir), args.results)

@@ -1,0 +1,257 @@
+"""
+``python -m rl_zoo3.train`` that survives being stopped at any point (SIGKILL included) and resumes when rerun::
+
+    python benchmarks/resumable_train.py STATE_DIR --eval-freq 10000 -- --algo gcsl --env GoalFourRooms-v0 ...
+
+Everything after ``--`` goes to rl_zoo3's own ``train()``, which reads the hyperparameter file and builds the envs and
+the model exactly as ``python -m rl_zoo3.train ARGS`` would. Two of its ``ExperimentManager`` steps are wrapped:
+
+- ``setup_experiment``: when ``STATE_DIR/state.json`` names a resume point, the model and its replay buffer are
+  loaded from it, on the envs the zoo has just built (reseeded with seed + step, so that the goals after a resume
+  are not those of the run's first episodes);
+- ``learn``: trains to the ``-n`` budget with ``reset_num_timesteps=False``, so the step counter, the learning-rate
+  schedule and the warm-up (random steps, ``learning_starts``) carry on where the resume point left them, with two
+  callbacks: :class:`EvalCheckpoints` (the model at every multiple of ``--eval-freq`` env steps, in
+  ``STATE_DIR/checkpoints``) and :class:`ResumePoints` (model and replay buffer every ``--resume-freq`` steps).
+
+rl_zoo3's own ``-i`` (continue a trained agent) is not enough here: it starts ``learn`` with a reset step counter
+(warm-up and schedules start over), and its checkpoints do not save the replay buffer.
+
+A resume point is written at the start of a rollout, after the gradient steps on the previous one: off-policy
+algorithms resume with every transition they had stored and trained on, and on-policy ones (TRPO) at a rollout
+boundary, so a resumed run collects the same rollouts and ends with the same number of steps as an uninterrupted one.
+Files are written under temporary names and renamed, and ``state.json`` names a resume point only once both of its
+files are complete, so a kill at any moment leaves the previous resume point usable. A process holds a lock on
+``STATE_DIR`` while it runs: a second one for the same run waits for the first. A finished run writes
+``STATE_DIR/final.json`` (final model path, step count, training time) and deletes its resume point; rerunning it
+then does nothing. Each segment of a run is one zoo experiment (``LOG_FOLDER/ALGO/ENV_1``, ``ENV_2``, ...: its
+config, monitor log and, for the last one, the final model).
+"""
+
+import argparse
+import fcntl
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from common import read_json, write_json
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+STATE_FILE, FINAL_FILE = "state.json", "final.json"
+CHECKPOINT_DIR = "checkpoints"
+
+
+def checkpoint_path(state_dir: Path, timesteps: int) -> Path:
+    """:return: the evaluation checkpoint of step ``timesteps`` (the name rl_zoo3's ``--save-freq`` gives)"""
+    return state_dir / CHECKPOINT_DIR / f"rl_model_{timesteps}_steps.zip"
+
+
+class _Elapsed:
+    """
+    Training time of a run over all its segments (processes): that of the earlier segments up to the resume point
+    they left, plus the time since this segment started (zoo start-up included).
+
+    :param before: seconds of the earlier segments
+    :param start: when this segment started (epoch seconds)
+    """
+
+    def __init__(self, before: float, start: float) -> None:
+        self.before, self.start = before, start
+
+    def __call__(self) -> float:
+        return self.before + time.time() - self.start
+
+
+class EvalCheckpoints(BaseCallback):
+    """
+    Save the model at every multiple of ``eval_freq`` env steps up to ``budget`` (on-policy algorithms overshoot the
+    budget to a whole rollout), with its training time in a ``.json`` file beside it, written first.
+
+    :param state_dir: the run's state folder
+    :param eval_freq: env steps between checkpoints
+    :param budget: the run's budget
+    :param elapsed: the run's training time so far
+    """
+
+    def __init__(self, state_dir: Path, eval_freq: int, budget: int, elapsed: _Elapsed) -> None:
+        super().__init__()
+        self.state_dir, self.eval_freq, self.budget, self.elapsed = state_dir, eval_freq, budget, elapsed
+        self.next_save = 0
+
+    def _on_training_start(self) -> None:
+        self.next_save = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self.next_save and self.num_timesteps <= self.budget:
+            path = checkpoint_path(self.state_dir, self.num_timesteps)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_json({"wall_seconds": self.elapsed()}, path.with_suffix(".json"))
+            tmp = path.with_name(f".{path.stem}.tmp.zip")
+            self.model.save(tmp)
+            os.replace(tmp, path)
+            self.next_save = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
+        return True
+
+
+class ResumePoints(BaseCallback):
+    """
+    Save a resume point (model, replay buffer of off-policy algorithms, ``state.json``) at the first rollout start at
+    or after every multiple of ``resume_freq`` env steps, and delete the previous one.
+
+    :param state_dir: the run's state folder
+    :param resume_freq: env steps between resume points
+    :param elapsed: the run's training time so far
+    """
+
+    def __init__(self, state_dir: Path, resume_freq: int, elapsed: _Elapsed) -> None:
+        super().__init__()
+        self.state_dir, self.resume_freq, self.elapsed = state_dir, resume_freq, elapsed
+        self.next_save = 0
+
+    def _on_training_start(self) -> None:
+        self.next_save = (self.num_timesteps // self.resume_freq + 1) * self.resume_freq
+
+    def _on_rollout_start(self) -> None:
+        if self.num_timesteps >= self.next_save:
+            save_resume_point(self.model, self.state_dir, self.elapsed())
+            self.next_save = (self.num_timesteps // self.resume_freq + 1) * self.resume_freq
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def save_resume_point(model: BaseAlgorithm, state_dir: Path, elapsed: float) -> None:
+    """
+    Write ``model`` (and its replay buffer) as the run's resume point: both files under temporary names, renamed,
+    then ``state.json``; the files of the previous resume point are deleted last.
+
+    :param model: the model being trained
+    :param state_dir: the run's state folder
+    :param elapsed: the run's training time so far (seconds)
+    """
+    step = model.num_timesteps
+    files = {"model": f"resume_{step}_steps.zip"}
+    tmp = state_dir / f".resume_{step}_steps.tmp.zip"
+    model.save(tmp)
+    os.replace(tmp, state_dir / files["model"])
+    if isinstance(model, OffPolicyAlgorithm) and model.replay_buffer is not None:
+        files["replay_buffer"] = f"resume_replay_buffer_{step}_steps.pkl"
+        tmp = state_dir / f".resume_replay_buffer_{step}_steps.tmp.pkl"
+        model.save_replay_buffer(tmp)
+        os.replace(tmp, state_dir / files["replay_buffer"])
+    write_json({"num_timesteps": step, "elapsed_seconds": elapsed, **files}, state_dir / STATE_FILE)
+    for path in state_dir.glob("resume_*"):
+        if path.name not in files.values():
+            path.unlink()
+
+
+def install(state_dir: Path, eval_freq: int, resume_freq: int, started_at: float) -> None:
+    """
+    Wrap ``ExperimentManager.setup_experiment``, ``learn`` and ``save_trained_model`` of rl_zoo3 for this process.
+
+    :param state_dir: the run's state folder
+    :param eval_freq: env steps between evaluation checkpoints
+    :param resume_freq: env steps between resume points
+    :param started_at: when this segment of the run started (epoch seconds)
+    """
+    from rl_zoo3.exp_manager import ExperimentManager
+    from rl_zoo3.utils import ALGOS
+
+    setup_experiment, save_trained_model = ExperimentManager.setup_experiment, ExperimentManager.save_trained_model
+    state = read_json(state_dir / STATE_FILE)
+    elapsed = _Elapsed(state["elapsed_seconds"] if state else 0.0, started_at)
+
+    def resumed_setup_experiment(self: ExperimentManager) -> tuple[BaseAlgorithm, dict[str, Any]] | None:
+        result = setup_experiment(self)
+        if result is None or state is None:
+            return result
+        fresh, saved_hyperparams = result
+        model = ALGOS[self.algo].load(
+            state_dir / state["model"], env=fresh.get_env(), device=self.device, verbose=self.verbose
+        )
+        if "replay_buffer" in state:
+            model.load_replay_buffer(state_dir / state["replay_buffer"], truncate_last_traj=True)
+        model.set_random_seed(self.seed + model.num_timesteps)
+        print(f"Resuming from step {model.num_timesteps} ({state_dir / state['model']})", flush=True)
+        return model, saved_hyperparams
+
+    def resumed_learn(self: ExperimentManager, model: BaseAlgorithm) -> None:
+        kwargs: dict[str, Any] = {}
+        if self.log_interval > -1:
+            kwargs["log_interval"] = self.log_interval
+        elif self.log_interval < -1:
+            kwargs["log_interval"] = None
+        callbacks = [
+            *self.callbacks,
+            EvalCheckpoints(state_dir, eval_freq, self.n_timesteps, elapsed),
+            ResumePoints(state_dir, resume_freq, elapsed),
+        ]
+        try:
+            if model.num_timesteps < self.n_timesteps:
+                model.learn(
+                    self.n_timesteps - model.num_timesteps,
+                    callback=callbacks,
+                    reset_num_timesteps=model.num_timesteps == 0,
+                    **kwargs,
+                )
+        finally:
+            model.get_env().close()
+
+    def final_save_trained_model(self: ExperimentManager, model: BaseAlgorithm) -> None:
+        save_trained_model(self, model)
+        final = {"model": f"{self.save_path}/{self.env_name}.zip", "num_timesteps": model.num_timesteps}
+        write_json({**final, "wall_seconds": elapsed()}, state_dir / FINAL_FILE)
+        # The resume point is not needed any more (an off-policy one holds the whole replay buffer)
+        (state_dir / STATE_FILE).unlink(missing_ok=True)
+        for path in state_dir.glob("resume_*"):
+            path.unlink()
+
+    ExperimentManager.setup_experiment = resumed_setup_experiment
+    ExperimentManager.learn = resumed_learn
+    ExperimentManager.save_trained_model = final_save_trained_model
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        usage="%(prog)s STATE_DIR --eval-freq N [--resume-freq N] -- RL_ZOO3_TRAIN_ARGS...",
+    )
+    parser.add_argument("state_dir", type=Path, help="the run's resume points, checkpoints and final.json")
+    parser.add_argument("--eval-freq", type=int, required=True, help="env steps between evaluation checkpoints")
+    parser.add_argument("--resume-freq", type=int, help="env steps between resume points (default: --eval-freq)")
+    parser.add_argument(
+        "--started-at", type=float, help="when the launcher started this process (epoch seconds; default: now)"
+    )
+    argv = sys.argv[1:]
+    split = argv.index("--") if "--" in argv else len(argv)
+    args, zoo_args = parser.parse_args(argv[:split]), argv[split + 1 :]
+    if not zoo_args:
+        parser.error("give the rl_zoo3.train arguments after --")
+    resume_freq = args.eval_freq if args.resume_freq is None else args.resume_freq
+    if args.eval_freq < 1 or resume_freq < 1:
+        parser.error("--eval-freq and --resume-freq must be at least 1")
+    args.state_dir.mkdir(parents=True, exist_ok=True)
+    # One process per run at a time (an earlier one may outlive its launcher): the lock goes with the process
+    lock = open(args.state_dir / ".lock", "w")  # noqa: SIM115  (held until the process ends)
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        print(f"Another process is training {args.state_dir}: waiting for it", flush=True)
+        fcntl.flock(lock, fcntl.LOCK_EX)
+    if read_json(args.state_dir / FINAL_FILE) is not None:
+        print(f"{args.state_dir} holds a finished run ({FINAL_FILE}): nothing to do")
+        return
+    install(args.state_dir, args.eval_freq, resume_freq, time.time() if args.started_at is None else args.started_at)
+    from rl_zoo3.train import train
+
+    sys.argv = ["rl_zoo3.train", *zoo_args]
+    train()
+
+
+if __name__ == "__main__":
+    main()
