@@ -58,19 +58,21 @@ DEMO_SEED_OFFSET = 2000
 RANDOM_SEED_OFFSET = 3000
 
 
-def zoo_kwargs(algo: str, timesteps: int) -> dict[str, Any]:
+def zoo_kwargs(algo: str, timesteps: int, env_id: str = ENV_ID, action_dim: int = 2) -> dict[str, Any]:
     """
-    The constructor arguments that ``rl_zoo3.train`` derives from ``zoo_hyperparams/<algo>.yml`` for GoalPusher-v0.
+    The constructor arguments that ``rl_zoo3.train`` derives from ``zoo_hyperparams/<algo>.yml`` for an env.
 
     :param algo: ``gcsl`` or ``td3``
     :param timesteps: training budget (scales the warm-up settings)
+    :param env_id: the env's entry in the file
+    :param action_dim: size of the env's actions (for the action noise of TD3)
     :return: keyword arguments of ``GCSL`` / ``TD3`` (besides policy and env)
     """
     import numpy as np
     from rl_zoo3.utils import get_class_by_name
     from stable_baselines3.common.noise import NormalActionNoise
 
-    hyperparams = dict(load_hyperparams(algo)[ENV_ID])
+    hyperparams = dict(load_hyperparams(algo)[env_id])
     for name in ("n_timesteps", "monitor_kwargs", "env_wrapper", "policy"):
         hyperparams.pop(name, None)
     for name in ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs"):
@@ -78,7 +80,7 @@ def zoo_kwargs(algo: str, timesteps: int) -> dict[str, Any]:
             hyperparams[name] = eval(hyperparams[name], {"dict": dict, "get_class_by_name": get_class_by_name})
     if hyperparams.pop("noise_type", None) == "normal":
         std = hyperparams.pop("noise_std")
-        hyperparams["action_noise"] = NormalActionNoise(np.zeros(2), std * np.ones(2))
+        hyperparams["action_noise"] = NormalActionNoise(np.zeros(action_dim), std * np.ones(action_dim))
     hyperparams.update(warmup_overrides(hyperparams, timesteps))
     return hyperparams
 

@@ -1,0 +1,152 @@
+"""
+Offline GCSL: ``train_offline`` alone on datasets of different quality, against online GCSL given as many env steps as
+the offline runs take gradient steps.
+
+For each env (``--envs``; every one with a scripted expert in ``sb3_gcsl.envs.scripted``), seed and dataset, the data
+are recorded for that seed (``sb3_gcsl.demonstrations.rollout_episodes``, seeds disjoint from training and
+evaluation): ``expert`` (the scripted controller), ``noisy-expert`` (the same with Gaussian action noise of standard
+deviation ``--noise`` times half the action range, clipped) and ``random`` (uniformly random actions), each with every
+``--episodes`` count. The offline model is GCSL with ``zoo_hyperparams/gcsl.yml``'s settings, built on an
+``OfflineEnv`` (spaces only: it could not step an env if it tried), given the episodes with ``add_demonstrations``
+and trained with ``train_offline(--gradient-steps)``. The online baseline (``data = online``) is the same GCSL trained
+by ``learn`` for ``--gradient-steps`` env steps (one gradient step per env step: the same number of updates; the
+warm-up settings scaled to the budget as in ``figure3.py``). Both are evaluated every ``--eval-freq`` steps and at the
+end with the paper's protocol (``common.evaluate_model``: 50 greedy episodes, the same goals for every run of a seed).
+Rows go to ``--output`` (default ``benchmarks/results/offline.csv``) and the last evaluation of each run is printed as
+a table (mean +- std over seeds).
+
+Smoke test (a minute or two) and the issue's table::
+
+    python benchmarks/offline.py --envs GoalFourRooms-v0 --episodes 5 --kinds expert random --gradient-steps 300 \\
+        --eval-freq 300 --eval-episodes 5 --seeds 0 --output benchmarks/results/offline_smoke.csv
+    python benchmarks/offline.py --episodes 200 1000 --gradient-steps 20000 --eval-freq 5000 --seeds 0 1 2 --jobs 2
+"""
+
+import argparse
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from common import EVAL_EPISODES, RESULTS_DIR, describe_machine, evaluate_model, make_eval_env, print_table, write_csv
+from figure6 import zoo_kwargs
+
+ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "FetchReach-v4")
+KINDS = ("expert", "noisy-expert", "random")
+COLUMNS = ("env", "data", "episodes", "seed", "steps", "success_rate", "final_distance", "wall_seconds")
+DATA_SEED_OFFSET = 4000
+
+
+def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """
+    One offline run (``data`` a dataset kind) or the online baseline (``data = "online"``, ``n_episodes = 0``).
+
+    :param env_id: env id
+    :param data: ``expert``, ``noisy-expert``, ``random`` or ``online``
+    :param n_episodes: episodes of the dataset
+    :param seed: seed of the model and of the data
+    :param args: the command line
+    :return: one row per evaluation
+    """
+    import torch as th
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from sb3_gcsl import GCSL
+    from sb3_gcsl.demonstrations import OfflineEnv, rollout_episodes
+    from sb3_gcsl.envs.scripted import FetchReachScriptedPolicy, FourRoomsScriptedPolicy, PusherScriptedPolicy
+    from sb3_gcsl.envs.wrappers import make_goal_env
+
+    th.set_num_threads(1)
+    start = time.time()
+    rows: list[dict[str, Any]] = []
+
+    def evaluate(model: Any, steps: int) -> None:
+        result = evaluate_model(model, env_id, seed, args.eval_episodes)
+        rows.append(
+            {"env": env_id, "data": data, "episodes": n_episodes, "seed": seed, "steps": steps,
+             "success_rate": result["success_rate"], "final_distance": result["final_distance"],
+             "wall_seconds": round(time.time() - start, 1)}
+        )  # fmt: skip
+        print(f"{env_id} {data} x{n_episodes} seed {seed} step {steps}: success {result['success_rate']:.2f}", flush=True)
+
+    class Checkpoints(BaseCallback):
+        """Evaluates every ``eval_freq`` calls: gradient steps offline, env steps online."""
+
+        def _on_step(self) -> bool:
+            if self.n_calls % args.eval_freq == 0:
+                evaluate(self.model, self.n_calls)
+            return True
+
+    make_eval_env(env_id, seed).close()  # registers gymnasium-robotics' envs if env_id is one
+    env = make_goal_env(env_id)
+    kwargs = zoo_kwargs("gcsl", args.gradient_steps, env_id)
+    callback = Checkpoints()
+    if data == "online":
+        model = GCSL("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)
+        model.learn(args.gradient_steps, callback=callback)
+    else:
+        experts = {
+            "GoalFourRooms-v0": FourRoomsScriptedPolicy,
+            "GoalPusher-v0": PusherScriptedPolicy,
+            "FetchReach-v4": FetchReachScriptedPolicy,
+        }
+        policy = None if data == "random" else experts[env_id]()
+        noise = args.noise if data == "noisy-expert" else 0.0
+        episodes = rollout_episodes(env, policy, n_episodes, noise=noise, seed=DATA_SEED_OFFSET + seed)
+        offline_env = OfflineEnv(env.observation_space, env.action_space, env.spec.max_episode_steps)
+        model = GCSL("MultiInputPolicy", offline_env, seed=seed, device="cpu", **kwargs)
+        model.add_demonstrations(episodes)
+        model.train_offline(args.gradient_steps, callback=callback, log_interval=0)
+    if args.gradient_steps % args.eval_freq:
+        evaluate(model, args.gradient_steps)
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS)
+    parser.add_argument("--kinds", nargs="+", default=list(KINDS), choices=KINDS)
+    parser.add_argument("--episodes", nargs="+", type=int, default=[200, 1000], help="dataset sizes")
+    parser.add_argument("--noise", type=float, default=0.3, help="action noise of noisy-expert")
+    parser.add_argument("--gradient-steps", type=int, default=20_000, help="offline gradient steps = online env steps")
+    parser.add_argument("--eval-freq", type=int, default=5_000)
+    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--no-online", action="store_true", help="skip the online baseline")
+    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
+    parser.add_argument("--output", type=Path, default=RESULTS_DIR / "offline.csv")
+    args = parser.parse_args()
+
+    print(f"Offline GCSL on {describe_machine()}: {args.gradient_steps} steps, seeds {args.seeds}")
+    runs = [
+        (env_id, kind, n_episodes, seed)
+        for env_id in args.envs
+        for seed in args.seeds
+        for kind, n_episodes in [
+            *((k, n) for k in args.kinds for n in args.episodes),
+            *([] if args.no_online else [("online", 0)]),
+        ]
+    ]
+    rows: list[dict[str, Any]] = []
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        for run_rows in pool.map(run, *zip(*runs, strict=True), [args] * len(runs)):
+            rows.extend(run_rows)
+    write_csv(rows, args.output, COLUMNS)
+
+    table = []
+    for env_id, kind, n_episodes in dict.fromkeys((env_id, kind, n) for env_id, kind, n, _ in runs):
+        last = [row for row in rows if (row["env"], row["data"], row["episodes"]) == (env_id, kind, n_episodes)]
+        last = [row for row in last if row["steps"] == max(r["steps"] for r in last)]
+        success, distance = (np.array([row[key] for row in last]) for key in ("success_rate", "final_distance"))
+        table.append(
+            {"env": env_id, "data": kind, "episodes": n_episodes or "-", "seeds": len(last), "steps": last[0]["steps"],
+             "success rate": f"{success.mean():.2f} ± {success.std():.2f}",
+             "final distance": f"{distance.mean():.3f} ± {distance.std():.3f}"}
+        )  # fmt: skip
+    print_table(table, ["env", "data", "episodes", "seeds", "steps", "success rate", "final distance"])
+    print(f"Wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()
