@@ -403,6 +403,9 @@ def test_train_offline_logs_and_callbacks(tmp_path):
     model.train_offline(35, callback=[eval_callback, counter], log_interval=10)
     assert counter.n_calls == 35 and eval_callback.n_calls == 35
     assert len(eval_callback.evaluations["success_rate"]) == 3
+    # offline, the evaluations' x-axis is the gradient steps: the env steps stay 0
+    evaluations = np.load(tmp_path / "evaluations.npz")
+    assert evaluations["gradient_steps"].tolist() == [10, 20, 30] and evaluations["timesteps"].tolist() == [0, 0, 0]
     progress = np.genfromtxt(tmp_path / "progress.csv", delimiter=",", names=True)
     # the means of train/* every 10 gradient steps and at the end, each followed by the evaluation of that step
     train_rows = progress[~np.isnan(progress["trainloss"])]

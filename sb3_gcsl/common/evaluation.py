@@ -95,9 +95,10 @@ class GoalEvalCallback(EventCallback):
     """
     Periodic goal-reaching evaluation, in the style of SB3's ``EvalCallback``.
 
-    Every ``eval_freq`` calls (steps of the training VecEnv) it runs ``evaluate_goal_policy``, records
-    ``eval/success_rate`` and ``eval/final_distance``, appends to ``<log_path>/evaluations.npz`` (timesteps,
-    success_rate, final_distance and the per-episode arrays) and ``<log_path>/evaluations.csv``, and saves
+    Every ``eval_freq`` calls (steps of the training VecEnv; gradient steps in ``GCSL.train_offline``) it runs
+    ``evaluate_goal_policy``, records ``eval/success_rate`` and ``eval/final_distance``, appends to
+    ``<log_path>/evaluations.npz`` (timesteps, gradient_steps, success_rate, final_distance and the per-episode arrays)
+    and ``<log_path>/evaluations.csv``, and saves
     ``<best_model_save_path>/best_model`` on a new best (highest success rate, then lowest final distance).
 
     :param eval_env: the env to evaluate on (a goal env or a VecEnv of them)
@@ -142,6 +143,9 @@ class GoalEvalCallback(EventCallback):
         self.last_result: dict[str, Any] = {}
         self.evaluations: dict[str, list] = {
             "timesteps": [],
+            # The model's gradient steps so far: the x-axis of evaluations during GCSL.train_offline, which takes no
+            # env steps
+            "gradient_steps": [],
             "success_rate": [],
             "final_distance": [],
             "successes": [],
@@ -166,7 +170,8 @@ class GoalEvalCallback(EventCallback):
         )
         self.last_result = result
         self.evaluations["timesteps"].append(self.num_timesteps)
-        for key in list(self.evaluations)[1:]:
+        self.evaluations["gradient_steps"].append(int(getattr(self.model, "_n_updates", 0)))
+        for key in list(self.evaluations)[2:]:
             self.evaluations[key].append(result[key])
         if self.log_path is not None:
             self._save_evaluations()
