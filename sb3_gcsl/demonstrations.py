@@ -39,6 +39,8 @@ if TYPE_CHECKING:
 # Box actions this far (relative to the bounds' range) outside the action space still count as inside, then are clipped:
 # recorded actions pass through float32 and unscaling
 ACTION_BOUND_TOLERANCE = 1e-5
+# Actions this close to their bins (env units) count as bins, e.g. those a GCSL model recorded (float32 rounding)
+BIN_MATCH_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -121,7 +123,7 @@ def add_demonstrations(model: "GCSL", source: Any) -> int:
     """
     episodes, mapping = prepare_episodes(source, model.policy)
     model.replay_buffer.add_episodes(episodes)
-    if mapping is not None and mapping.max_distance > 0:
+    if mapping is not None and mapping.max_distance > BIN_MATCH_TOLERANCE:
         warnings.warn(
             f"add_demonstrations mapped {mapping.n_actions} continuous actions to the nearest of the policy's "
             f"{model.policy.discretizer.sizes} bins: distance to the bin mean {mapping.mean_distance:.4g}, max "

@@ -480,8 +480,11 @@ def test_record_a_gcsl_model():
     model = GCSL("MultiInputPolicy", "GoalFourRooms-v0", policy_kwargs=dict(net_arch=[8], horizon_conditioned=True))
     dataset = record_dataset("GoalFourRooms-v0", model, 2, "test/GoalFourRooms/gcsl-v0", seed=0)
     actions = np.concatenate([episode.actions for episode in dataset.iterate_episodes()])
-    # a GCSL model acts with its bins: they map back with no error
+    # a GCSL model acts with its bins: they map back with no error, and no warning
     assert np.all(map_actions_to_bins(actions, model.policy)[1] < 1e-6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model.add_demonstrations(dataset)
 
 
 def test_command_writes_the_datasets(capsys, tmp_path):
