@@ -351,6 +351,17 @@ def test_two_envs_model_with_demonstrations_learns_online():
     assert buffer.steps_to_end[:15].max() == 0  # their old rows are never sampled
 
 
+def test_demonstrations_are_saved_with_the_replay_buffer(tmp_path):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", **SMALL)
+    model.add_demonstrations(point_episodes(3))
+    model.save_replay_buffer(tmp_path / "buffer")
+    loaded = GCSL("MultiInputPolicy", "PointGoal-v0", **SMALL)
+    loaded.load_replay_buffer(tmp_path / "buffer")
+    assert loaded.replay_buffer.pos == 60
+    np.testing.assert_array_equal(loaded.replay_buffer.steps_to_end[:60], model.replay_buffer.steps_to_end[:60])
+    loaded.train_offline(5)
+
+
 # --- train_offline ---
 
 
