@@ -1,100 +1,148 @@
 """
-Why does GCSL trail TD3-HER on GoalFourRooms-v0 at small budgets? Exploration, discretization and horizon
-ablations of GCSL at the budget of ``benchmarks/figure3.py``'s committed run (15,000 steps, warm-up scaled the same
-way), evaluated like it (50 greedy episodes, evaluation env seeded 1000 + seed).
+GCSL variants against the shipped settings: what the authors' code does differently, the paper's ablations, and
+options beyond the paper. Each run trains GCSL with ``zoo_hyperparams/gcsl.yml``'s settings for the env (the
+library defaults for envs it does not list) changed by one variant, and evaluates it every ``--eval-freq`` steps
+with ``evaluate_goal_policy`` (50 greedy episodes, evaluation env seeded 1000 + seed), as ``figure3.py`` does.
 
-    python benchmarks/ablation.py --seeds 3 --timesteps 15000 --jobs 2
-    python benchmarks/ablation.py --env GoalPusher-v0 --variants "figure3 warm-up (random steps = budget/10)" \
-        "time-varying policy (horizon input)"
+    python benchmarks/ablation.py --env GoalFourRooms-v0 --seeds 3 --timesteps 50000 --variants paper greedy
+    python benchmarks/ablation.py --list
 
-Prints a table and writes a CSV (default ``benchmarks/results/ablation.csv``; use ``--output`` not to overwrite it).
+Resumable: every finished run appends its rows to the CSV (default ``benchmarks/results/variants.csv``), and runs
+already there (same env, variant, seed and budget) are not redone. Prints a table of the last evaluation.
 """
 
 import argparse
-import csv
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
-from itertools import product
 
-import numpy as np
+from common import RESULTS_DIR, load_hyperparams, make_eval_env, write_csv
 
-VARIANTS: dict[str, dict] = {
-    "figure3 warm-up (random steps = budget/10)": {},
-    "random steps = budget/4": {"random_fraction": 0.25},
-    "exploration_alpha = 0.5": {"exploration_alpha": 0.5},
-    "exploration_epsilon = 0.2": {"exploration_epsilon": 0.2},
-    "n_bins = 5": {"policy_kwargs": dict(n_bins=5)},
-    "time-varying policy (horizon input)": {"policy_kwargs": dict(horizon_conditioned=True)},
+FIELDS = ("env", "variant", "seed", "timesteps", "eval_timesteps", "success_rate", "final_distance", "wall_seconds")
+
+# name -> (keyword arguments of the algorithm, env keyword arguments); policy_kwargs are merged into the zoo file's;
+# "algo" picks WGCSL instead of GCSL
+VARIANTS: dict[str, tuple[dict, dict]] = {
+    "paper": ({}, {}),
+    "greedy collection (authors' code)": ({"exploration_alpha": float("inf")}, {}),
+    "exploration_alpha = 0.5": ({"exploration_alpha": 0.5}, {}),
+    "exploration_epsilon = 0.2": ({"exploration_epsilon": 0.2}, {}),
+    "n_bins = 5": ({"policy_kwargs": {"n_bins": 5}}, {}),
+    "time-varying policy (horizon input)": ({"policy_kwargs": {"horizon_conditioned": True}}, {}),
+    "authors' navigation speed (0.3 m/s)": ({}, {"max_speed": 0.3}),
+    "authors' navigation speed + greedy": ({"exploration_alpha": float("inf")}, {"max_speed": 0.3}),
+    "time-varying, thermometer horizon (authors' encoding)": (
+        {"policy_kwargs": {"horizon_conditioned": True, "horizon_encoding": "thermometer"}},
+        {},
+    ),
+    "greedy + time-varying": ({"exploration_alpha": float("inf"), "policy_kwargs": {"horizon_conditioned": True}}, {}),
+    "greedy + relabel discount 0.98 (WGCSL)": (
+        {"exploration_alpha": float("inf"), "replay_buffer_kwargs": {"relabel_discount": 0.98}},
+        {},
+    ),
+    "relabel discount 0.98 (WGCSL)": ({"replay_buffer_kwargs": {"relabel_discount": 0.98}}, {}),
+    "greedy + epsilon 0.1": ({"exploration_alpha": float("inf"), "exploration_epsilon": 0.1}, {}),
+    "WGCSL": ({"algo": "wgcsl"}, {}),
+    "greedy + WGCSL": ({"algo": "wgcsl", "exploration_alpha": float("inf")}, {}),
 }
 
 
-def run(variant: str, env_id: str, seed: int, timesteps: int) -> dict:
-    """
-    Train one GCSL run with the zoo file's settings and one variant, then evaluate it like figure3.py.
+def zoo_settings(env_id: str) -> dict:
+    """The GCSL keyword arguments of ``gcsl.yml`` for ``env_id`` (empty when the file does not list it)."""
+    entry = dict(load_hyperparams("gcsl").get(env_id, {}))
+    for key in ("n_timesteps", "policy", "monitor_kwargs", "env_wrapper", "normalize", "n_envs", "frame_stack"):
+        entry.pop(key, None)
+    if "policy_kwargs" in entry:
+        entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own format: "dict(...)"
+    return entry
 
-    :param variant: key of ``VARIANTS``
+
+def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) -> list[dict]:
+    """
+    Train one GCSL run and evaluate it every ``eval_freq`` steps.
+
     :param env_id: env id
-    :param seed: training seed (evaluation env seeded with 1000 + seed)
+    :param variant: key of ``VARIANTS``
+    :param seed: training seed (evaluation env: ``make_eval_env``, seeded with ``EVAL_SEED_OFFSET`` + seed)
     :param timesteps: env steps
-    :return: one result row
+    :param eval_freq: env steps between evaluations
+    :return: one row per evaluation
     """
     import torch as th
-    from stable_baselines3.common.env_util import make_vec_env
 
-    import sb3_gcsl.envs  # noqa: F401
-    from sb3_gcsl import GCSL
-    from sb3_gcsl.common.evaluation import evaluate_goal_policy
+    from sb3_gcsl import GCSL, WGCSL
+    from sb3_gcsl.common.evaluation import GoalEvalCallback
+    from sb3_gcsl.envs.wrappers import make_goal_env
 
     th.set_num_threads(1)
-    settings = dict(VARIANTS[variant])
-    random_steps = int(timesteps * settings.pop("random_fraction", 0.1))
+    changes, env_kwargs = VARIANTS[variant]
+    settings = {**zoo_settings(env_id), **changes}
+    settings["policy_kwargs"] = {**zoo_settings(env_id).get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}
+    callback = GoalEvalCallback(make_eval_env(env_id, seed, **env_kwargs), eval_freq=eval_freq, verbose=0)
     start = time.perf_counter()
-    model = GCSL(
-        "MultiInputPolicy",
-        env_id,
-        seed=seed,
-        learning_starts=timesteps // 20,
-        random_exploration_steps=random_steps,
-        **{**settings, "policy_kwargs": {"net_arch": [400, 300], "n_bins": 3, **settings.get("policy_kwargs", {})}},
-    )
-    model.learn(timesteps)
-    result = evaluate_goal_policy(model, make_vec_env(env_id, n_envs=1, seed=1000 + seed), n_eval_episodes=50)
-    return dict(
-        variant=variant,
-        env=env_id,
-        seed=seed,
-        timesteps=timesteps,
-        success_rate=result["success_rate"],
-        final_distance=round(result["final_distance"], 4),
-        wall_seconds=round(time.perf_counter() - start, 1),
-    )
+    algo = {"gcsl": GCSL, "wgcsl": WGCSL}[settings.pop("algo", "gcsl")]
+    model = algo("MultiInputPolicy", make_goal_env(env_id, **env_kwargs), seed=seed, **settings)
+    model.learn(timesteps, callback=callback)
+    wall = round(time.perf_counter() - start, 1)
+    rows = []
+    evaluations = (callback.evaluations[key] for key in ("timesteps", "success_rate", "final_distance"))
+    for step, success, distance in zip(*evaluations, strict=True):
+        rows.append(
+            dict(
+                env=env_id,
+                variant=variant,
+                seed=seed,
+                timesteps=timesteps,
+                eval_timesteps=step,
+                success_rate=success,
+                final_distance=round(distance, 4),
+                wall_seconds=wall,
+            )
+        )
+    return rows
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="GoalFourRooms-v0")
     parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--timesteps", type=int, default=15_000)
+    parser.add_argument("--timesteps", type=int, default=50_000)
+    parser.add_argument("--eval-freq", type=int, default=10_000)
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS), metavar="VARIANT")
-    parser.add_argument("--output", default=os.path.join("benchmarks", "results", "ablation.csv"))
+    parser.add_argument("--variants", nargs="+", default=["paper"], choices=list(VARIANTS), metavar="VARIANT")
+    parser.add_argument("--output", default=str(RESULTS_DIR / "variants.csv"))
+    parser.add_argument("--list", action="store_true", help="print the variants and exit")
     args = parser.parse_args()
+    if args.list:
+        for name, (changes, env_kwargs) in VARIANTS.items():
+            print(f"{name}: GCSL {changes}, env {env_kwargs}")
+        return
 
-    jobs = list(product(args.variants, range(args.seeds)))
+    import pandas as pd
+
+    done = pd.read_csv(args.output) if os.path.exists(args.output) else pd.DataFrame(columns=FIELDS)
+    finished = set(zip(done["env"], done["variant"], done["seed"], done["timesteps"], strict=True))
+    jobs = [
+        (args.env, variant, seed, args.timesteps, args.eval_freq)
+        for seed in range(args.seeds)
+        for variant in args.variants
+        if (args.env, variant, seed, args.timesteps) not in finished
+    ]
     with ProcessPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(run, *zip(*[(v, args.env, s, args.timesteps) for v, s in jobs], strict=True)))
-    with open(args.output, "w", newline="") as file:
-        writer = csv.DictWriter(file, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    print(f"| variant | success (mean ± std over {args.seeds} seeds) | final distance |")
-    print("| --- | --- | --- |")
-    for variant in args.variants:
-        success = np.array([r["success_rate"] for r in rows if r["variant"] == variant])
-        distance = np.array([r["final_distance"] for r in rows if r["variant"] == variant])
-        print(f"| {variant} | {success.mean():.2f} ± {success.std():.2f} | {distance.mean():.3f} ± {distance.std():.3f} |")
-    print(f"wrote {args.output}")
+        for rows in pool.map(run, *zip(*jobs, strict=True)) if jobs else []:
+            write_csv(rows, args.output, FIELDS, append=True)
+            print(f"{rows[-1]['variant']} seed {rows[-1]['seed']}: {rows[-1]['success_rate']:.2f}", flush=True)
+
+    results = pd.read_csv(args.output)
+    results = results[(results["env"] == args.env) & (results["timesteps"] == args.timesteps)]
+    print("| variant | step | success (mean ± std over seeds) | final distance | seeds |")
+    print("| --- | --- | --- | --- | --- |")
+    for (variant, step), group in results.groupby(["variant", "eval_timesteps"], sort=False):
+        success, distance = group["success_rate"].to_numpy(), group["final_distance"].to_numpy()
+        print(
+            f"| {variant} | {step} | {success.mean():.2f} ± {success.std():.2f} | "
+            f"{distance.mean():.3f} ± {distance.std():.3f} | {len(group)} |"
+        )
 
 
 if __name__ == "__main__":
