@@ -4,7 +4,11 @@ Memory per stored transition and minibatch sampling time of ``GCSLReplayBuffer``
 Bytes per transition: the ``nbytes`` of every array a buffer allocates (for object arrays, also the objects they
 hold: ``HerReplayBuffer`` keeps one info dict per slot) divided by its capacity, next to the raw size of one
 observation dict plus its action. The spaces are built directly: those of ``FetchPush-v4``, ``GoalFourRooms-v0``
-and ``GoalPusher-v0``, and an image case (an 84x84x3 uint8 ``image`` key beside a 4-D state and goals).
+and ``GoalPusher-v0``, an image case (an 84x84x3 uint8 ``image`` key beside a 4-D state and goals), and image goals
+as in the image envs (``observation``, ``achieved_goal`` and ``desired_goal`` all 84x84x3 uint8 images, in the CHW
+layout SB3's ``VecTransposeImage`` gives), where ``GCSLReplayBuffer`` runs with ``achieved_goal_key="observation"``;
+that case is filled with 50-step episodes first, since it stores one more image per finished episode. Its raw size
+is one image plus the action, the data of a transition when the image is stored once.
 ``tracemalloc`` over building and filling one buffer of each kind cross-checks the estimate.
 
 Sampling: both buffers are filled through their ``add`` with episodes of 50 steps (``FetchPush-v4`` spaces), then
@@ -55,13 +59,23 @@ def image_spaces() -> tuple[spaces.Dict, spaces.Box]:
     return observation_space, action_space
 
 
+def image_goal_spaces() -> tuple[spaces.Dict, spaces.Box]:
+    """:return: the spaces of ``GoalPusherImage-v0`` after ``VecTransposeImage``: three 3x84x84 uint8 images"""
+    image = spaces.Box(0, 255, (3, 84, 84), np.uint8)
+    return spaces.Dict({"observation": image, "achieved_goal": image, "desired_goal": image}), spaces.Box(-1, 1, (2,))
+
+
 CASES: dict[str, tuple[spaces.Dict, spaces.Box]] = {
     # FetchPush-v4: 25-D float64 observation, 3-D goals, 4-D actions
     "FetchPush-v4": goal_spaces(25, 3, 4, np.float64),
     "GoalFourRooms-v0": goal_spaces(2, 2, 2),
     "GoalPusher-v0": goal_spaces(4, 4, 2),
     "image 84x84x3 + state": image_spaces(),
+    "image goals 3x84x84": image_goal_spaces(),
 }
+# GCSLReplayBuffer keyword arguments per case, and the cases whose buffers are filled before they are measured
+GCSL_KWARGS: dict[str, dict[str, Any]] = {"image goals 3x84x84": {"achieved_goal_key": "observation"}}
+FILLED_CASES = {"image goals 3x84x84": 2_000}
 
 
 class StubGoalEnv(gym.Env):
@@ -81,13 +95,16 @@ class StubGoalEnv(gym.Env):
         return -(np.linalg.norm(achieved_goal - desired_goal, axis=-1) > 0.05).astype(np.float32)
 
 
-def make_buffer(kind: str, buffer_size: int, observation_space: spaces.Dict, action_space: spaces.Box) -> BaseBuffer:
+def make_buffer(
+    kind: str, buffer_size: int, observation_space: spaces.Dict, action_space: spaces.Box, **gcsl_kwargs: Any
+) -> BaseBuffer:
     """
     :param kind: ``"GCSL"`` or ``"HER"``
+    :param gcsl_kwargs: keyword arguments of ``GCSLReplayBuffer`` (e.g. ``achieved_goal_key``)
     :return: an empty buffer on the CPU with one env
     """
     if kind == "GCSL":
-        return GCSLReplayBuffer(buffer_size, observation_space, action_space, device="cpu")
+        return GCSLReplayBuffer(buffer_size, observation_space, action_space, device="cpu", **gcsl_kwargs)
     env = DummyVecEnv([lambda: StubGoalEnv(observation_space, action_space)])
     return HerReplayBuffer(buffer_size, observation_space, action_space, env, device="cpu")
 
@@ -107,9 +124,10 @@ def buffer_bytes(buffer: BaseBuffer) -> int:
     return total
 
 
-def raw_bytes(observation_space: spaces.Dict, action_space: spaces.Box) -> int:
-    """:return: the bytes of one observation dict and one action"""
-    return sum(int(np.prod(space.shape)) * space.dtype.itemsize for space in [*observation_space.values(), action_space])
+def raw_bytes(observation_space: spaces.Dict, action_space: spaces.Box, keys: list[str] | None = None) -> int:
+    """:return: the bytes of one observation dict (or of its entries ``keys``) and one action"""
+    chosen = [space for key, space in observation_space.items() if keys is None or key in keys]
+    return sum(int(np.prod(space.shape)) * space.dtype.itemsize for space in [*chosen, action_space])
 
 
 def fill(buffer: BaseBuffer, n_transitions: int, seed: int = 0) -> None:
@@ -138,14 +156,21 @@ def memory_rows(check_size: int) -> list[dict]:
     rows = []
     capacity = 10_000
     for case, (observation_space, action_space) in CASES.items():
-        raw = raw_bytes(observation_space, action_space)
+        one_copy = "achieved_goal_key" in GCSL_KWARGS.get(case, {})
+        raw = raw_bytes(observation_space, action_space, ["observation"] if one_copy else None)
+        size = FILLED_CASES.get(case, capacity)
         for kind in ("GCSL", "HER"):
-            per_transition = buffer_bytes(make_buffer(kind, capacity, observation_space, action_space)) / capacity
+            kwargs = GCSL_KWARGS.get(case, {}) if kind == "GCSL" else {}
+            buffer = make_buffer(kind, size, observation_space, action_space, **kwargs)
+            if case in FILLED_CASES and kind == "GCSL":
+                fill(buffer, size)
+            per_transition = buffer_bytes(buffer) / size
+            del buffer
             rows.append(
                 {
                     "case": case,
                     "buffer": kind,
-                    "method": "nbytes",
+                    "method": f"nbytes, {size} filled" if case in FILLED_CASES and kind == "GCSL" else "nbytes",
                     "bytes_per_transition": per_transition,
                     "raw_bytes": raw,
                     "ratio_to_raw": per_transition / raw,
@@ -171,7 +196,11 @@ def memory_rows(check_size: int) -> list[dict]:
             }
         )
     for row in rows:
-        gcsl = next(r for r in rows if r["case"] == row["case"] and r["method"] == row["method"] and r["buffer"] == "GCSL")
+        gcsl = next(
+            r
+            for r in rows
+            if r["case"] == row["case"] and r["method"].split(",")[0] == row["method"].split(",")[0] and r["buffer"] == "GCSL"
+        )
         row["her_to_gcsl"] = row["bytes_per_transition"] / gcsl["bytes_per_transition"]
     return rows
 

@@ -12,7 +12,7 @@ from stable_baselines3.common.type_aliases import TensorDict
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
-from sb3_gcsl.common.spaces import check_goal_observation_space
+from sb3_gcsl.common.spaces import check_achieved_goal_key, check_goal_observation_space
 
 # GCSLReplayBuffer's arrays besides ``observations`` with one row per transition slot: (buffer_size, n_envs, ...)
 _TRANSITION_ARRAYS = ("actions", "next_achieved_goals", "steps_to_end")
@@ -117,6 +117,13 @@ class GCSLReplayBuffer(HerReplayBuffer):
         inverse-model ablation
     :param relabel_discount: weight each sample by ``relabel_discount ** h``, WGCSL's discounted relabeling weight
         (Yang et al., ICLR 2022), which favours near goals; ``None`` weighs every sample 1 (the paper's GCSL)
+    :param achieved_goal_key: an observation key whose entry *is* the achieved goal (e.g. ``"observation"`` in an
+        image env whose achieved goal is the observation image): then the buffer stores neither ``achieved_goal`` nor
+        next achieved goals per transition, but reads the achieved goal of a state from that key, and the next
+        achieved goal of step t from the stored observation of step t+1. Only an episode's last next observation is
+        stored besides (one entry of that key per finished episode, in ``end_goals``), so each image is stored once.
+        The key's space must have the shape and dtype of ``achieved_goal``'s. ``None``: store ``achieved_goal`` and
+        the next achieved goals (any goal env)
     """
 
     # HER's relabeling and DictReplayBuffer's transition sampling read arrays this buffer does not allocate
@@ -137,8 +144,10 @@ class GCSLReplayBuffer(HerReplayBuffer):
         optimize_memory_usage: bool = False,
         max_relabel_horizon: int | None = None,
         relabel_discount: float | None = None,
+        achieved_goal_key: str | None = None,
     ):
         check_goal_observation_space(observation_space)
+        check_achieved_goal_key(observation_space, achieved_goal_key)
         if optimize_memory_usage:
             raise ValueError("GCSLReplayBuffer does not support optimize_memory_usage=True; it stores no next_observations.")
         if max_relabel_horizon is not None and (
@@ -160,17 +169,28 @@ class GCSLReplayBuffer(HerReplayBuffer):
         self.env = env
         self.max_relabel_horizon = max_relabel_horizon
         self.relabel_discount = relabel_discount
+        self.achieved_goal_key = achieved_goal_key
 
+        not_stored = ("desired_goal",) if achieved_goal_key is None else ("desired_goal", "achieved_goal")
         self.observations = {
             key: np.zeros((self.buffer_size, self.n_envs, *shape), dtype=observation_space[key].dtype)
             for key, shape in self.obs_shape.items()
-            if key != "desired_goal"
+            if key not in not_stored
         }
         self.actions = np.zeros(
             (self.buffer_size, self.n_envs, self.action_dim), dtype=self._maybe_cast_dtype(action_space.dtype)
         )
         goal_space = observation_space["achieved_goal"]
-        self.next_achieved_goals = np.zeros((self.buffer_size, self.n_envs, *goal_space.shape), dtype=goal_space.dtype)
+        self.next_achieved_goals: np.ndarray | None = None
+        if achieved_goal_key is None:
+            self.next_achieved_goals = np.zeros((self.buffer_size, self.n_envs, *goal_space.shape), dtype=goal_space.dtype)
+        # With achieved_goal_key: the next achieved goal of each episode's last step, keyed by its flat slot
+        # row * n_envs + env (an entry exists exactly where steps_to_end == 1), and the latest next achieved goal of
+        # every env, which becomes its entry when the running episode ends (or is truncated)
+        self.end_goals: dict[int, np.ndarray] = {}
+        self._running_next_goals = (
+            None if achieved_goal_key is None else np.zeros((self.n_envs, *goal_space.shape), dtype=goal_space.dtype)
+        )
         # Number of later states in the transition's episode (0: its episode has not ended yet, so it is not sampled)
         self.steps_to_end = np.zeros((self.buffer_size, self.n_envs), dtype=np.int32)
         self._running_lengths = np.zeros(self.n_envs, dtype=np.int64)
@@ -199,7 +219,15 @@ class GCSLReplayBuffer(HerReplayBuffer):
         for key, stored in self.observations.items():
             stored[self.pos] = np.asarray(obs[key]).reshape((self.n_envs, *self.obs_shape[key]))
         self.actions[self.pos] = np.asarray(action).reshape((self.n_envs, self.action_dim))
-        self.next_achieved_goals[self.pos] = np.asarray(next_obs["achieved_goal"]).reshape(self.next_achieved_goals.shape[1:])
+        if self.next_achieved_goals is None:
+            self._forget_end_goals(np.array([self.pos]))
+            self._running_next_goals[:] = np.asarray(next_obs[self.achieved_goal_key]).reshape(  # type: ignore[index]
+                self._running_next_goals.shape  # type: ignore[union-attr]
+            )
+        else:
+            self.next_achieved_goals[self.pos] = np.asarray(next_obs["achieved_goal"]).reshape(
+                self.next_achieved_goals.shape[1:]
+            )
         self.steps_to_end[self.pos] = 0
         self.pos += 1
         if self.pos == self.buffer_size:
@@ -214,8 +242,16 @@ class GCSLReplayBuffer(HerReplayBuffer):
         length = int(min(self._running_lengths[env_idx], self.buffer_size))
         rows = (self.pos - length + np.arange(length)) % self.buffer_size
         self.steps_to_end[rows, env_idx] = np.arange(length, 0, -1)
+        if self._running_next_goals is not None:
+            self.end_goals[int(rows[-1]) * self.n_envs + env_idx] = self._running_next_goals[env_idx].copy()
         self._longest_episode = max(self._longest_episode, length)
         self._running_lengths[env_idx] = 0
+
+    def _forget_end_goals(self, rows: np.ndarray) -> None:
+        """Drop the stored last next achieved goals of the given rows (about to be overwritten), in every env column."""
+        if self.end_goals:
+            for slot in (rows[:, None] * self.n_envs + np.arange(self.n_envs)).ravel():
+                self.end_goals.pop(int(slot), None)
 
     def extend(  # type: ignore[override]
         self,
@@ -250,6 +286,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
     def reset(self) -> None:
         """Forget every stored transition and running episode (the arrays are kept and overwritten later)."""
         super().reset()
+        self.end_goals.clear()
         self.steps_to_end[:] = 0
         self._running_lengths[:] = 0
         self._longest_episode = 0
@@ -276,7 +313,8 @@ class GCSLReplayBuffer(HerReplayBuffer):
         if not self.full:
             state["observations"] = {key: values[: self.pos] for key, values in self.observations.items()}
             for name in _TRANSITION_ARRAYS:
-                state[name] = state[name][: self.pos]
+                if state[name] is not None:
+                    state[name] = state[name][: self.pos]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -286,6 +324,9 @@ class GCSLReplayBuffer(HerReplayBuffer):
 
         :param state: the state written by ``__getstate__``
         """
+        state.setdefault("achieved_goal_key", None)  # buffers pickled before achieved_goal_key existed
+        state.setdefault("end_goals", {})
+        state.setdefault("_running_next_goals", None)
         super().__setstate__(state)
 
         def full_size(values: np.ndarray) -> np.ndarray:
@@ -297,7 +338,8 @@ class GCSLReplayBuffer(HerReplayBuffer):
 
         self.observations = {key: full_size(values) for key, values in self.observations.items()}
         for name in _TRANSITION_ARRAYS:
-            setattr(self, name, full_size(getattr(self, name)))
+            if getattr(self, name) is not None:
+                setattr(self, name, full_size(getattr(self, name)))
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> GCSLReplayBufferSamples:  # type: ignore[override]
         """
@@ -325,13 +367,13 @@ class GCSLReplayBuffer(HerReplayBuffer):
         rows, env_indices, horizons = self._sample_pairs(batch_size)
         goals = self._relabeled_goals(rows, env_indices, horizons)
         next_rows = (rows + 1) % self.buffer_size
-        next_observations = {key: values[next_rows, env_indices] for key, values in self.observations.items()}
+        next_observations = self._stored_observations(next_rows, env_indices)
         next_observations["desired_goal"] = goals
         next_observations = self._normalize_obs(next_observations, env)  # type: ignore[assignment]
         return self._get_pair_samples(rows, env_indices, horizons, env), GCSLNextSamples(
             observations={key: self.to_torch(values, copy=False) for key, values in next_observations.items()},
             has_next=self.to_torch(self.steps_to_end[rows, env_indices] > 1, copy=False),
-            achieved_goals=self.next_achieved_goals[rows, env_indices],
+            achieved_goals=self._next_achieved_goals(rows, env_indices),
             goals=goals,
         )
 
@@ -339,7 +381,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
         self, rows: np.ndarray, env_indices: np.ndarray, horizons: np.ndarray, env: VecNormalize | None
     ) -> GCSLReplayBufferSamples:
         """The relabeled tuples of the pairs drawn by ``_sample_pairs`` (arguments and result as in ``sample``)."""
-        observations = {key: values[rows, env_indices] for key, values in self.observations.items()}
+        observations = self._stored_observations(rows, env_indices)
         observations["desired_goal"] = self._relabeled_goals(rows, env_indices, horizons)
         observations = self._normalize_obs(observations, env)  # type: ignore[assignment]
         # Fancy indexing already made fresh arrays: no second copy
@@ -350,9 +392,29 @@ class GCSLReplayBuffer(HerReplayBuffer):
             weights=self.to_torch(self.relabel_weights(horizons), copy=False),
         )
 
+    def _stored_observations(self, rows: np.ndarray, env_indices: np.ndarray) -> dict[str, np.ndarray]:
+        """The stored observation dict (without ``desired_goal``) of the given slots, as fresh arrays."""
+        observations = {key: values[rows, env_indices] for key, values in self.observations.items()}
+        if self.achieved_goal_key is not None:
+            observations["achieved_goal"] = observations[self.achieved_goal_key]  # shared, never modified
+        return observations
+
+    def _next_achieved_goals(self, rows: np.ndarray, env_indices: np.ndarray) -> np.ndarray:
+        """
+        The achieved goal of the state after each given (finished-episode) step, unnormalized: stored per step, or with
+        ``achieved_goal_key`` the stored observation one row later, except at an episode's last step (``end_goals``).
+        """
+        if self.next_achieved_goals is not None:
+            return self.next_achieved_goals[rows, env_indices]
+        goals = self.observations[self.achieved_goal_key][(rows + 1) % self.buffer_size, env_indices]  # type: ignore[index]
+        (last,) = np.nonzero(self.steps_to_end[rows, env_indices] == 1)
+        for index in last:
+            goals[index] = self.end_goals[int(rows[index]) * self.n_envs + int(env_indices[index])]
+        return goals
+
     def _relabeled_goals(self, rows: np.ndarray, env_indices: np.ndarray, horizons: np.ndarray) -> np.ndarray:
         """The goal of each pair, unnormalized: the achieved goal h steps after s_t (the next achieved goal of step t+h-1)."""
-        return self.next_achieved_goals[(rows + horizons - 1) % self.buffer_size, env_indices]
+        return self._next_achieved_goals((rows + horizons - 1) % self.buffer_size, env_indices)
 
     def relabel_weights(self, horizons: np.ndarray) -> np.ndarray:
         """
@@ -454,17 +516,23 @@ class GCSLReplayBuffer(HerReplayBuffer):
             running_steps[env_idx] = (
                 {key: values[rows, env_idx] for key, values in self.observations.items()},
                 self.actions[rows, env_idx],
-                self.next_achieved_goals[rows, env_idx],
+                None if self.next_achieved_goals is None else self.next_achieved_goals[rows, env_idx],
             )
         block_rows = (self.pos + np.arange(block)) % self.buffer_size
         self.steps_to_end[block_rows] = 0
+        self._forget_end_goals(block_rows)
         offsets = np.zeros(self.n_envs, dtype=np.int64)
         for (observations, actions), column, length in zip(episodes, columns, lengths, strict=True):
             rows = block_rows[offsets[column] : offsets[column] + length]
             for key, stored in self.observations.items():
                 stored[rows, column] = np.asarray(observations[key])[:-1]
             self.actions[rows, column] = np.asarray(actions).reshape(length, self.action_dim)
-            self.next_achieved_goals[rows, column] = np.asarray(observations["achieved_goal"])[1:]
+            if self.next_achieved_goals is None:
+                key = self.achieved_goal_key
+                last_goal = np.array(observations[key][-1], dtype=self.observations[key].dtype)  # type: ignore[index]
+                self.end_goals[int(rows[-1]) * self.n_envs + column] = last_goal
+            else:
+                self.next_achieved_goals[rows, column] = np.asarray(observations["achieved_goal"])[1:]
             self.steps_to_end[rows, column] = np.arange(length, 0, -1)
             offsets[column] += length
         for env_idx, (observations, actions, next_goals) in running_steps.items():
@@ -472,7 +540,8 @@ class GCSLReplayBuffer(HerReplayBuffer):
             for key, stored in self.observations.items():
                 stored[rows, env_idx] = observations[key]
             self.actions[rows, env_idx] = actions
-            self.next_achieved_goals[rows, env_idx] = next_goals
+            if self.next_achieved_goals is not None:
+                self.next_achieved_goals[rows, env_idx] = next_goals
         self._running_lengths[:] = running
         self.full = self.full or self.pos + block >= self.buffer_size
         self.pos = (self.pos + block) % self.buffer_size

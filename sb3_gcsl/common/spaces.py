@@ -40,6 +40,39 @@ def check_goal_observation_space(observation_space: spaces.Space) -> None:
         )
 
 
+def check_achieved_goal_key(observation_space: spaces.Dict, achieved_goal_key: str | None) -> None:
+    """
+    Raise a clear error unless ``achieved_goal_key`` is ``None`` or names an observation key whose entry can stand for
+    the achieved goal: a ``Box`` other than the goals themselves, with the shape and dtype of ``achieved_goal``.
+
+    :param observation_space: a goal-conditioned ``Dict`` observation space (already checked)
+    :param achieved_goal_key: the key ``GCSLReplayBuffer`` reads achieved goals from, or ``None``
+    """
+    if achieved_goal_key is None:
+        return
+    if not isinstance(achieved_goal_key, str):
+        raise TypeError(f"achieved_goal_key must be None or an observation key (str), got {achieved_goal_key!r}.")
+    if achieved_goal_key in ("achieved_goal", "desired_goal"):
+        raise ValueError(
+            f"achieved_goal_key={achieved_goal_key!r} names a goal key: pass the observation key that holds the same "
+            "data as achieved_goal (e.g. 'observation' in an image env), or None to store achieved_goal itself."
+        )
+    if achieved_goal_key not in observation_space.spaces:
+        raise ValueError(
+            f"achieved_goal_key={achieved_goal_key!r} is not a key of the observation space, which has "
+            f"{list(observation_space.spaces)}."
+        )
+    space, achieved = observation_space[achieved_goal_key], observation_space["achieved_goal"]
+    if not isinstance(space, spaces.Box):
+        raise TypeError(f"observation_space[{achieved_goal_key!r}] must be a Box, got {type(space).__name__}.")
+    if space.shape != achieved.shape or space.dtype != achieved.dtype:
+        raise ValueError(
+            f"achieved_goal_key={achieved_goal_key!r}: that key's space has shape {space.shape} and dtype {space.dtype}, "
+            f"but achieved_goal has shape {achieved.shape} and dtype {achieved.dtype}; the achieved goal can be read "
+            "from an observation key only when it is the same data (e.g. the observation image of an image env)."
+        )
+
+
 def check_action_space(action_space: spaces.Space) -> None:
     """
     Raise a clear error unless GCSL can discretize ``action_space``: a floating-point ``Box`` with finite bounds,
