@@ -13,6 +13,7 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
 from sb3_gcsl.common.discretization import ActionDiscretizer
+from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
 
 HORIZON_ENCODINGS = ("scalar", "thermometer")
 
@@ -38,11 +39,14 @@ class GCSLPolicy(BasePolicy):
     :param n_bins: bins per Box action dimension: an int or one int per dimension (authors: 3)
     :param discretization: ``"joint"``, ``"factorized"`` or ``"auto"`` (see ``ActionDiscretizer``)
     :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
-    :param horizon_conditioned: feed the remaining horizon h as an input (the paper's time-varying policy)
+    :param horizon_conditioned: feed the remaining horizon h as an input (the paper's time-varying policy; GCSL
+        turns it on by default for envs with a time limit)
     :param horizon_encoding: how h enters the network: ``"scalar"`` (h / max_horizon) or ``"thermometer"`` (the
         authors' "reverse temperature" encoding, a 0/1 vector of length max_horizon whose entry i is 1[i >= h])
     :param max_horizon: episode length T; required when ``horizon_conditioned`` (GCSL fills it from the env's time limit)
-    :param features_extractor_class: features extractor for the observation dict
+    :param features_extractor_class: features extractor for the observation dict; ``None``: the paper's shared
+        convolutional encoder (``GoalImageExtractor``) when the space has image keys (SB3's ``is_image_space``), else
+        SB3's ``CombinedExtractor`` (every key flattened)
     :param features_extractor_kwargs: keyword arguments of the features extractor
     :param normalize_images: whether to divide image observations by 255
     :param optimizer_class: optimizer class
@@ -63,12 +67,15 @@ class GCSLPolicy(BasePolicy):
         horizon_conditioned: bool = False,
         max_horizon: int | None = None,
         horizon_encoding: str = "scalar",
-        features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor,
+        features_extractor_class: type[BaseFeaturesExtractor] | None = None,
         features_extractor_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = True,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
     ):
+        if features_extractor_class is None:
+            has_images = isinstance(observation_space, spaces.Dict) and image_keys(observation_space, not normalize_images)
+            features_extractor_class = GoalImageExtractor if has_images else CombinedExtractor
         super().__init__(
             observation_space,
             action_space,
@@ -79,6 +86,8 @@ class GCSLPolicy(BasePolicy):
             normalize_images=normalize_images,
             squash_output=isinstance(action_space, spaces.Box),
         )
+        if not normalize_images and issubclass(self.features_extractor_class, GoalImageExtractor):
+            self.features_extractor_kwargs.update(normalized_image=True)  # as SB3 does for its CombinedExtractor
         if horizon_conditioned and (not isinstance(max_horizon, (int, np.integer)) or max_horizon < 1):
             raise ValueError(
                 f"horizon_conditioned=True needs max_horizon, the episode length, as an int >= 1 (got {max_horizon!r}). "

@@ -1,0 +1,96 @@
+"""Features extractors of goal-conditioned policies with image observations and image goals."""
+
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.preprocessing import get_flattened_obs_dim, is_image_space
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+# The paper's convolutional encoder (Ghosh et al., Appendix A.1): kernels, channels and (our choice) strides
+ENCODER_KERNELS = (5, 3, 3)
+ENCODER_CHANNELS = (16, 32, 32)
+ENCODER_STRIDES = (2, 2, 2)
+
+
+def image_keys(observation_space: spaces.Dict, normalized_image: bool = False) -> list[str]:
+    """
+    :param observation_space: a ``Dict`` observation space
+    :param normalized_image: whether images may already be floats in [0, 1] (then only their shape is checked)
+    :return: the keys whose spaces SB3 treats as images (``is_image_space``), in the space's order
+    """
+    return [
+        key
+        for key, space in observation_space.spaces.items()
+        if is_image_space(space, check_channels=False, normalized_image=normalized_image)
+    ]
+
+
+class GoalImageExtractor(BaseFeaturesExtractor):
+    """
+    Features of a goal-conditioned observation dict whose observation and goals may be images (the paper's image
+    experiments, Figure 4): every image key goes through **one shared** convolutional encoder, the paper's three
+    layers (kernels 5, 3, 3; channels 16, 32, 32; ReLU after each) with strides 2, 2, 2, then flattened; the
+    features of the keys are concatenated with the other keys, flattened (``get_flattened_obs_dim``).
+    For an 84x84 image the feature maps are 40x40, 19x19 and 9x9, so each image gives 32 * 9 * 9 = 2592 features;
+    a 36x36 image gives 32 * 3 * 3 = 288. Sharing the encoder between the observation image and the goal images
+    embeds a state and a goal alike, which is what a goal-reaching policy compares, and keeps the parameter count
+    that of one encoder (16*3*25+16 + 32*16*9+32 + 32*32*9+32 = 15,104 for RGB).
+
+    Images arrive channels first (SB3's ``VecTransposeImage`` transposes channel-last ones), divided by 255 by the
+    policy's ``normalize_images`` (SB3's ``preprocess_obs``). All image keys must have one shape.
+
+    :param observation_space: the (transposed) ``Dict`` observation space
+    :param normalized_image: whether images are already floats in [0, 1] (set by the policy when
+        ``normalize_images=False``, as SB3 does for its ``CombinedExtractor``)
+    """
+
+    def __init__(self, observation_space: spaces.Dict, normalized_image: bool = False):
+        if not isinstance(observation_space, spaces.Dict):
+            raise TypeError(f"GoalImageExtractor needs a Dict observation space, got {type(observation_space).__name__}.")
+        keys = image_keys(observation_space, normalized_image)
+        if not keys:
+            raise ValueError(
+                f"GoalImageExtractor needs at least one image key (a uint8 Box of shape (C, H, W)); the observation space "
+                f"has none: {observation_space}. Use SB3's CombinedExtractor for state observations."
+            )
+        shapes = {observation_space[key].shape for key in keys}
+        if len(shapes) > 1:
+            raise ValueError(
+                f"GoalImageExtractor shares one encoder between the image keys {keys}, so they need one shape; got "
+                f"{sorted(shapes)}."
+            )
+        (shape,) = shapes
+        layers: list[nn.Module] = []
+        in_channels = shape[0]
+        for kernel, channels, stride in zip(ENCODER_KERNELS, ENCODER_CHANNELS, ENCODER_STRIDES, strict=True):
+            layers += [nn.Conv2d(in_channels, channels, kernel_size=kernel, stride=stride), nn.ReLU()]
+            in_channels = channels
+        encoder = nn.Sequential(*layers, nn.Flatten())
+        try:
+            with th.no_grad():
+                image_dim = int(encoder(th.zeros(1, *shape)).shape[1])
+        except RuntimeError as error:
+            raise ValueError(
+                f"Images of shape {shape} are too small for the encoder (kernels {ENCODER_KERNELS}, strides "
+                f"{ENCODER_STRIDES}): they need at least 17x17 pixels, channels first."
+            ) from error
+        other_keys = [key for key in observation_space.spaces if key not in keys]
+        other_dims = {key: get_flattened_obs_dim(observation_space[key]) for key in other_keys}
+        super().__init__(observation_space, features_dim=image_dim * len(keys) + sum(other_dims.values()))
+        self.encoder = encoder
+        self.image_keys = keys
+        self.other_keys = other_keys
+        self.image_dim = image_dim
+
+    def forward(self, observations: dict[str, th.Tensor]) -> th.Tensor:  # type: ignore[override]
+        """
+        :param observations: the preprocessed observation dict (images as floats, channels first)
+        :return: features, shape (batch, features_dim): the encoded images in ``image_keys`` order, then the other keys
+        """
+        batch_size = observations[self.image_keys[0]].shape[0]
+        # One encoder call for all image keys: stack them along the batch axis
+        images = th.cat([observations[key] for key in self.image_keys], dim=0)
+        encoded = self.encoder(images).reshape(len(self.image_keys), batch_size, self.image_dim)
+        features = [encoded[index] for index in range(len(self.image_keys))]
+        features += [th.flatten(observations[key], start_dim=1) for key in self.other_keys]
+        return th.cat(features, dim=1)
