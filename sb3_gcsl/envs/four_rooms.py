@@ -184,5 +184,8 @@ class GoalFourRoomsEnv(MujocoGoalEnv):
     def _get_state(self) -> np.ndarray:
         return self.data.qpos.astype(np.float32)
 
+    def _set_state(self, state: np.ndarray) -> None:
+        self.data.qpos[:] = state
+
     def _wall_boxes(self) -> list[tuple[float, float, float, float]]:
         return wall_boxes()

@@ -142,6 +142,40 @@ class GoalLunarLanderEnv(GoalEnvMixin, gym.Env):
         frame[(rows - row) ** 2 + (columns - column) ** 2 <= GOAL_MARKER_RADIUS_PX**2] = (220, 30, 30)
         return frame
 
+    def render_state(self, goal: np.ndarray) -> np.ndarray:
+        """
+        Render the lander placed at a goal's (x, y, angle) (the paper's goal images: the sim set to the goal, then
+        rendered), without the goal marker and engine particles; then put the bodies back where they were.
+
+        :param goal: a goal ``(x, y, angle, left contact, right contact)``; the contacts are not drawn
+        :return: gymnasium's frame (400 x 600 x 3, uint8); needs ``render_mode="rgb_array"``
+        """
+        if self.render_mode is None:
+            raise ValueError("render_state needs render_mode='rgb_array'.")
+        lander_env = self.lander_env
+        lander, legs = lander_env.lander, lander_env.legs
+        bodies = [lander, *legs]
+        saved = [(tuple(body.position), float(body.angle)) for body in bodies]
+        # The legs keep their pose relative to the lander's body
+        relative = [(lander.GetLocalPoint(leg.position), leg.angle - lander.angle) for leg in legs]
+        half_width, half_height = VIEWPORT_W / SCALE / 2, VIEWPORT_H / SCALE / 2
+        lander.position = (
+            float(goal[0]) * half_width + half_width,
+            float(goal[1]) * half_height + lander_env.helipad_y + LEG_DOWN / SCALE,
+        )
+        lander.angle = float(goal[2])
+        for leg, (local_point, angle) in zip(legs, relative, strict=True):
+            leg.position = lander.GetWorldPoint(local_point)
+            leg.angle = lander.angle + angle
+        particles, lander_env.particles = lander_env.particles, []
+        try:
+            frame = lander_env.render()
+        finally:
+            lander_env.particles = particles
+            for body, (position, angle) in zip(bodies, saved, strict=True):
+                body.position, body.angle = position, angle
+        return frame
+
     @staticmethod
     def goal_to_pixels(xy: np.ndarray) -> tuple[float, float]:
         """

@@ -126,6 +126,29 @@ class MujocoGoalEnv(GoalEnvMixin, gym.Env[dict[str, np.ndarray], np.ndarray]):
         """The model's walls, seen from above, as ``(x centre, y centre, x half-size, y half-size)`` boxes."""
         raise NotImplementedError
 
+    def _set_state(self, state: np.ndarray) -> None:
+        """Write a state (= goal) into ``self.data.qpos`` (for :meth:`render_state`)."""
+        raise NotImplementedError
+
+    def render_state(self, state: np.ndarray) -> np.ndarray:
+        """
+        Render the sim set to ``state`` (a goal: the paper's goal images), then put the sim back as it was.
+
+        :param state: a state (= goal) of the env
+        :return: the frame, as :meth:`render` (needs ``render_mode="rgb_array"``)
+        """
+        qpos, qvel = self.data.qpos.copy(), self.data.qvel.copy()
+        self._set_state(np.asarray(state))
+        mujoco.mj_forward(self.model, self.data)
+        try:
+            frame = self.render()
+        finally:
+            self.data.qpos[:], self.data.qvel[:] = qpos, qvel
+            mujoco.mj_forward(self.model, self.data)
+        if frame is None:
+            raise ValueError("render_state needs render_mode='rgb_array'.")
+        return frame
+
     def layout(self) -> dict[str, Any]:
         """
         Geometry for plots (:mod:`sb3_gcsl.plotting`), in the coordinates of the goal.
@@ -186,7 +209,7 @@ class MujocoGoalEnv(GoalEnvMixin, gym.Env[dict[str, np.ndarray], np.ndarray]):
                     "sb3_gcsl.envs.mujoco_base."
                 ) from error
         self._renderer.update_scene(self.data, camera="top")
-        return self._renderer.render()
+        return self._renderer.render().copy()
 
     def close(self) -> None:
         # Free the GL context explicitly: leaving it to interpreter shutdown makes EGL raise in __del__.

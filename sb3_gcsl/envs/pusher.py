@@ -160,5 +160,8 @@ class GoalPusherEnv(MujocoGoalEnv):
         # qpos = (hand x, hand y, puck x, y, z, quaternion): the hand joints slide from the world origin.
         return self.data.qpos[:4].astype(np.float32)
 
+    def _set_state(self, state: np.ndarray) -> None:
+        self.data.qpos[:4] = state  # hand x, y and puck x, y; the puck keeps its height and orientation
+
     def _wall_boxes(self) -> list[tuple[float, float, float, float]]:
         return wall_boxes()

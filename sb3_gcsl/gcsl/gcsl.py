@@ -72,9 +72,14 @@ class GCSL(OffPolicyAlgorithm):
         authors' code collects this way). Read at every step: changing it on the model takes effect at once
     :param exploration_epsilon: probability of replacing a stochastic action by a uniformly random one
     :param replay_buffer_class: ``GCSLReplayBuffer`` or a subclass
-    :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``)
+    :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``). Unless it
+        sets ``achieved_goal_key``, an env with an ``achieved_goal_key`` attribute (the image envs of
+        :mod:`sb3_gcsl.envs.image`: ``"observation"``) gives it, so that each image is stored once
     :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``n_bins``, ``discretization``,
-        ``horizon_conditioned``, ``max_horizon``, ...)
+        ``horizon_conditioned``, ``max_horizon``, ...). Unless given, ``horizon_conditioned`` is True when the env
+        has a time limit (the paper's time-varying policy pi(a | s, g, h), ``max_horizon`` = the time limit): it
+        reaches more goals (docs/RESULTS.md). ``horizon_conditioned=False`` is the paper's default, time-invariant
+        policy, which ``zoo_hyperparams/gcsl.yml`` uses on the paper's tasks
     :param stats_window_size: window size for the rollout logging (success rate, episode length)
     :param tensorboard_log: the log location for tensorboard (if None, no logging)
     :param verbose: 0 no output, 1 info messages, 2 debug messages
@@ -156,7 +161,10 @@ class GCSL(OffPolicyAlgorithm):
                     f"buffer_size={self.buffer_size} cannot hold one episode ({horizon} steps) of each of the "
                     f"{self.n_envs} envs; use at least {horizon * self.n_envs}."
                 )
-            if self.policy_kwargs.get("horizon_conditioned") and self.policy_kwargs.get("max_horizon") is None:
+            # The time-varying policy by default where the env has a time limit: measured, it reaches far more goals
+            # (docs/RESULTS.md); the paper's time-invariant one is policy_kwargs=dict(horizon_conditioned=False)
+            self.policy_kwargs.setdefault("horizon_conditioned", horizon is not None)
+            if self.policy_kwargs["horizon_conditioned"] and self.policy_kwargs.get("max_horizon") is None:
                 self.policy_kwargs["max_horizon"] = horizon
         if _init_setup_model:
             self._setup_model()
@@ -189,6 +197,14 @@ class GCSL(OffPolicyAlgorithm):
 
     def _setup_model(self) -> None:
         self._resolve_train_freq()
+        if (
+            self.replay_buffer is None
+            and self.env is not None
+            and "achieved_goal_key" not in self.replay_buffer_kwargs
+            and self.env.has_attr("achieved_goal_key")
+        ):
+            # The env says which observation key is its achieved goal (image envs): store each image once
+            self.replay_buffer_kwargs["achieved_goal_key"] = self.env.get_attr("achieved_goal_key", indices=[0])[0]
         if self.replay_buffer is None:
             # Built here rather than in OffPolicyAlgorithm, whose HerReplayBuffer branch insists on an env:
             # relabeling needs none, and rl_zoo3's enjoy loads models without one.
