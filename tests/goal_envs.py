@@ -76,7 +76,35 @@ class PointGoalEnv(gym.Env):
         return self._obs(), float(self.compute_reward(self.pos, self.goal, info)), terminated, False, info
 
 
+class PointImageGoalEnv(PointGoalEnv):
+    """
+    ``PointGoalEnv`` seen through images only, like the paper's image tasks: ``observation`` = ``achieved_goal`` =
+    a 32x32x1 uint8 image of the point (a 3x3 white square), ``desired_goal`` the image of the goal position;
+    ``is_success`` (within 0.2) and ``distance`` from the positions. ``achieved_goal_key`` tells GCSL to store each image once.
+    """
+
+    achieved_goal_key = "observation"
+    image_size = 32
+    threshold = 0.2  # about three pixels
+
+    def __init__(self, step_size: float = 0.15) -> None:
+        super().__init__(step_size=step_size)
+        image = spaces.Box(0, 255, (self.image_size, self.image_size, 1), np.uint8)
+        self.observation_space = spaces.Dict({"observation": image, "achieved_goal": image, "desired_goal": image})
+
+    def _draw(self, position: np.ndarray) -> np.ndarray:
+        img = np.zeros((self.image_size, self.image_size, 1), dtype=np.uint8)
+        i, j = np.clip(((position + 1) / 2 * (self.image_size - 3)).astype(int), 0, self.image_size - 3)
+        img[i : i + 3, j : j + 3] = 255
+        return img
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        image = self._draw(self.pos)
+        return {"observation": image, "achieved_goal": image.copy(), "desired_goal": self._draw(self.goal)}
+
+
 HORIZON = 20
+gym.register("PointImageGoal-v0", entry_point=PointImageGoalEnv, max_episode_steps=HORIZON)
 gym.register("PointGoal-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON)
 gym.register("PointGoalDiscrete-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"action_type": "discrete"})
 gym.register(

@@ -41,3 +41,31 @@ def test_gcsl_reaches_goals():
     env.action_space.seed(0)
     random_result = evaluate_goal_policy(RandomPolicy(env.action_space), env, n_eval_episodes=400)
     assert random_result["success_rate"] < 0.05 < result["success_rate"] / 6
+
+
+def test_gcsl_reaches_goals_from_images():
+    """
+    Image observations and image goals only (PointImageGoal-v0: 32x32x1 images, success within 0.2; the default
+    GoalImageExtractor and one-copy storage). Measured with these settings, 100 greedy episodes at 3,000 steps:
+    seeds 0-2 reached 0.32, 0.30, 0.33; uniformly random actions reach 0.0325 (400 episodes). About 50 s of CPU on
+    a loaded 2-core machine. The threshold 0.15 keeps a margin under the worst seed and is 4.6x random.
+    """
+    model = GCSL(
+        "MultiInputPolicy",
+        "PointImageGoal-v0",
+        seed=0,
+        learning_starts=200,
+        random_exploration_steps=1000,
+        batch_size=64,
+        buffer_size=3000,
+        policy_kwargs=dict(net_arch=[64]),
+    )
+    assert model.replay_buffer.achieved_goal_key == "observation"
+    model.learn(3000)
+    result = evaluate_goal_policy(model, make_vec_env("PointImageGoal-v0", n_envs=4, seed=10_000), n_eval_episodes=100)
+    assert result["success_rate"] >= 0.15
+
+    env = make_vec_env("PointImageGoal-v0", n_envs=4, seed=10_000)
+    env.action_space.seed(0)
+    random_result = evaluate_goal_policy(RandomPolicy(env.action_space), env, n_eval_episodes=400)
+    assert random_result["success_rate"] < 0.06 < result["success_rate"] / 2.5
