@@ -4,7 +4,8 @@ options beyond the paper. Each run trains GCSL with ``zoo_hyperparams/gcsl.yml``
 library defaults for envs it does not list) changed by one variant, and evaluates it every ``--eval-freq`` steps
 with ``evaluate_goal_policy`` (50 greedy episodes, evaluation env seeded 1000 + seed), as ``figure3.py`` does.
 
-    python benchmarks/ablation.py --env GoalFourRooms-v0 --seeds 3 --timesteps 50000 --variants paper greedy
+    python benchmarks/ablation.py --env GoalFourRooms-v0 --seeds 3 --timesteps 40000 --variants "sampled (paper's text)" \
+        "greedy (authors' code)"
     python benchmarks/ablation.py --list
 
 Resumable: every finished run appends its rows to the CSV (default ``benchmarks/results/variants.csv``), and runs
@@ -13,6 +14,7 @@ already there (same env, variant, seed and budget) are not redone. Prints a tabl
 
 import argparse
 import os
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -20,30 +22,34 @@ from common import RESULTS_DIR, load_hyperparams, make_eval_env, write_csv
 
 FIELDS = ("env", "variant", "seed", "timesteps", "eval_timesteps", "success_rate", "final_distance", "wall_seconds")
 
-# name -> (keyword arguments of the algorithm, env keyword arguments); policy_kwargs are merged into the zoo file's;
-# "algo" picks WGCSL instead of GCSL
+# name -> (keyword arguments of the algorithm, env keyword arguments), on top of gcsl.yml's entry for the env;
+# policy_kwargs are merged into the file's. Every variant states how it collects data (exploration_alpha: 1 samples
+# pi, as the paper's text says; inf takes its most likely action, as the authors' code does) and whether the policy
+# is time-varying, so that a row means the same whatever the file's defaults. "algo" picks WGCSL instead of GCSL.
+SAMPLED = {"exploration_alpha": 1.0}
+GREEDY = {"exploration_alpha": float("inf")}
+TIME_INVARIANT = {"horizon_conditioned": False}
+TIME_VARYING = {"horizon_conditioned": True}
 VARIANTS: dict[str, tuple[dict, dict]] = {
-    "paper": ({}, {}),
-    "greedy collection (authors' code)": ({"exploration_alpha": float("inf")}, {}),
-    "exploration_alpha = 0.5": ({"exploration_alpha": 0.5}, {}),
-    "exploration_epsilon = 0.2": ({"exploration_epsilon": 0.2}, {}),
-    "n_bins = 5": ({"policy_kwargs": {"n_bins": 5}}, {}),
-    "time-varying policy (horizon input)": ({"policy_kwargs": {"horizon_conditioned": True}}, {}),
-    "authors' navigation speed (0.3 m/s)": ({}, {"max_speed": 0.3}),
-    "authors' navigation speed + greedy": ({"exploration_alpha": float("inf")}, {"max_speed": 0.3}),
-    "time-varying, thermometer horizon (authors' encoding)": (
-        {"policy_kwargs": {"horizon_conditioned": True, "horizon_encoding": "thermometer"}},
+    "sampled (paper's text)": ({**SAMPLED, "policy_kwargs": TIME_INVARIANT}, {}),
+    "greedy (authors' code)": ({**GREEDY, "policy_kwargs": TIME_INVARIANT}, {}),
+    "sampled, alpha 0.5": ({"exploration_alpha": 0.5, "policy_kwargs": TIME_INVARIANT}, {}),
+    "sampled, epsilon 0.2": ({**SAMPLED, "exploration_epsilon": 0.2, "policy_kwargs": TIME_INVARIANT}, {}),
+    "greedy, epsilon 0.1": ({**GREEDY, "exploration_epsilon": 0.1, "policy_kwargs": TIME_INVARIANT}, {}),
+    "sampled, 5 bins": ({**SAMPLED, "policy_kwargs": {**TIME_INVARIANT, "n_bins": 5}}, {}),
+    "sampled, authors' navigation speed (0.3 m/s)": ({**SAMPLED, "policy_kwargs": TIME_INVARIANT}, {"max_speed": 0.3}),
+    "greedy, authors' navigation speed (0.3 m/s)": ({**GREEDY, "policy_kwargs": TIME_INVARIANT}, {"max_speed": 0.3}),
+    "sampled, relabel discount 0.98": (
+        {**SAMPLED, "policy_kwargs": TIME_INVARIANT, "replay_buffer_kwargs": {"relabel_discount": 0.98}},
         {},
     ),
-    "greedy + time-varying": ({"exploration_alpha": float("inf"), "policy_kwargs": {"horizon_conditioned": True}}, {}),
-    "greedy + relabel discount 0.98 (WGCSL)": (
-        {"exploration_alpha": float("inf"), "replay_buffer_kwargs": {"relabel_discount": 0.98}},
+    "sampled, time-varying": ({**SAMPLED, "policy_kwargs": TIME_VARYING}, {}),
+    "greedy, time-varying": ({**GREEDY, "policy_kwargs": TIME_VARYING}, {}),
+    "sampled, time-varying, thermometer horizon (authors' encoding)": (
+        {**SAMPLED, "policy_kwargs": {**TIME_VARYING, "horizon_encoding": "thermometer"}},
         {},
     ),
-    "relabel discount 0.98 (WGCSL)": ({"replay_buffer_kwargs": {"relabel_discount": 0.98}}, {}),
-    "greedy + epsilon 0.1": ({"exploration_alpha": float("inf"), "exploration_epsilon": 0.1}, {}),
-    "WGCSL": ({"algo": "wgcsl"}, {}),
-    "greedy + WGCSL": ({"algo": "wgcsl", "exploration_alpha": float("inf")}, {}),
+    "WGCSL, sampled": ({"algo": "wgcsl", **SAMPLED, "policy_kwargs": TIME_INVARIANT}, {}),
 }
 
 
@@ -78,7 +84,11 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) ->
     changes, env_kwargs = VARIANTS[variant]
     settings = {**zoo_settings(env_id), **changes}
     settings["policy_kwargs"] = {**zoo_settings(env_id).get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}
-    callback = GoalEvalCallback(make_eval_env(env_id, seed, **env_kwargs), eval_freq=eval_freq, verbose=0)
+    # Each evaluation is also written to evaluations.csv as it happens, to follow long runs
+    log_path = os.path.join(
+        tempfile.gettempdir(), "sb3_gcsl_ablation", env_id, variant.replace(" ", "_"), f"s{seed}_n{timesteps}"
+    )
+    callback = GoalEvalCallback(make_eval_env(env_id, seed, **env_kwargs), eval_freq=eval_freq, log_path=log_path, verbose=0)
     start = time.perf_counter()
     algo = {"gcsl": GCSL, "wgcsl": WGCSL}[settings.pop("algo", "gcsl")]
     model = algo("MultiInputPolicy", make_goal_env(env_id, **env_kwargs), seed=seed, **settings)
@@ -109,7 +119,7 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=50_000)
     parser.add_argument("--eval-freq", type=int, default=10_000)
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--variants", nargs="+", default=["paper"], choices=list(VARIANTS), metavar="VARIANT")
+    parser.add_argument("--variants", nargs="+", default=["greedy (authors' code)"], choices=list(VARIANTS), metavar="VARIANT")
     parser.add_argument("--output", default=str(RESULTS_DIR / "variants.csv"))
     parser.add_argument("--list", action="store_true", help="print the variants and exit")
     args = parser.parse_args()

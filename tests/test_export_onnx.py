@@ -77,7 +77,7 @@ def _assert_same_actions(onnx_actions: np.ndarray, expected: np.ndarray, action_
 def test_onnx_actions_equal_predict(env_id, tmp_path, request):
     env = _make_env(env_id, request)
     observations = _observations(env)
-    model = _model(env, observations)
+    model = _model(env, observations, horizon_conditioned=False)
     path = tmp_path / "policy.onnx"
     export_onnx(model, path)
     expected, _ = model.predict(observations, deterministic=True)
@@ -135,7 +135,7 @@ def test_onnx_other_spaces(extra_keys, action_space, tmp_path):
 
 def test_onnx_single_observation(tmp_path):
     env = gym.make("GoalFourRooms-v0")
-    model = _model(env, _observations(env))
+    model = _model(env, _observations(env), horizon_conditioned=False)
     path = tmp_path / "policy.onnx"
     export_onnx(model, path)
     obs, _ = env.reset(seed=0)

@@ -1,12 +1,18 @@
-"""GCSL learns to reach goals: a seeded, bounded run far above a random policy.
+"""GCSL learns to reach goals: seeded, bounded runs far above a random policy.
 
 Measured on PointGoal-v0 (tests/goal_envs.py; 20-step episodes, success within 0.1, 100 greedy episodes) with
-this test's settings and evaluation at 4,000 steps: seeds 0-3 reached 0.58, 0.54, 0.39, 0.49;
-uniformly random actions reach 0.012 (500 episodes). The threshold 0.3 keeps a margin under the worst seed.
+these tests' settings and evaluation at 4,000 steps, seeds 0-3:
+- GCSL's defaults (a time-varying policy, since the env has a time limit; actions sampled from it): 0.76, 0.72,
+  0.78, 0.77. The threshold 0.5 keeps a margin under the worst seed.
+- The paper's method, as ``zoo_hyperparams/gcsl.yml`` runs it on the paper's tasks (time-invariant policy, actions
+  sampled from it): 0.58, 0.54, 0.39, 0.49. The threshold 0.3 keeps a margin under the worst seed. (Collecting with
+  the most likely action instead, as the authors' code does: 0.42, 0.38, 0.40, 0.37.)
+Uniformly random actions reach 0.012 (500 episodes).
 """
 
 import gymnasium as gym
 import numpy as np
+import pytest
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_gcsl import GCSL
@@ -23,7 +29,15 @@ class RandomPolicy:
         return np.array([self.action_space.sample() for _ in range(len(obs["observation"]))]), state
 
 
-def test_gcsl_reaches_goals():
+@pytest.mark.parametrize(
+    ("settings", "threshold"),
+    [
+        ({}, 0.5),  # GCSL's defaults
+        ({"policy_kwargs": {"horizon_conditioned": False}}, 0.3),  # the paper's time-invariant policy
+    ],
+    ids=["defaults", "paper"],
+)
+def test_gcsl_reaches_goals(settings, threshold):
     model = GCSL(
         "MultiInputPolicy",
         "PointGoal-v0",
@@ -31,11 +45,12 @@ def test_gcsl_reaches_goals():
         learning_starts=200,
         random_exploration_steps=1000,
         batch_size=128,
-        policy_kwargs=dict(net_arch=[64, 64]),
+        **{**settings, "policy_kwargs": dict(net_arch=[64, 64], **settings.get("policy_kwargs", {}))},
     )
+    assert model.policy.horizon_conditioned == ("policy_kwargs" not in settings)
     model.learn(4000)
     result = evaluate_goal_policy(model, make_vec_env("PointGoal-v0", n_envs=4, seed=10_000), n_eval_episodes=100)
-    assert result["success_rate"] >= 0.3
+    assert result["success_rate"] >= threshold
 
     env = make_vec_env("PointGoal-v0", n_envs=4, seed=10_000)
     env.action_space.seed(0)
@@ -46,9 +61,10 @@ def test_gcsl_reaches_goals():
 def test_gcsl_reaches_goals_from_images():
     """
     Image observations and image goals only (PointImageGoal-v0: 32x32x1 images, success within 0.2; the default
-    GoalImageExtractor and one-copy storage). Measured with these settings, 100 greedy episodes at 3,000 steps:
-    seeds 0-2 reached 0.32, 0.30, 0.33; uniformly random actions reach 0.0325 (400 episodes). About 50 s of CPU on
-    a loaded 2-core machine. The threshold 0.15 keeps a margin under the worst seed and is 4.6x random.
+    GoalImageExtractor and one-copy storage, a time-varying policy). Measured with these settings, 100 greedy
+    episodes at 3,000 steps: seeds 0-2 reached 0.32, 0.30, 0.33; uniformly random actions reach 0.0325 (400
+    episodes). About 50-60 s of CPU on a loaded 2-core machine. The threshold 0.15 keeps a margin under the worst seed
+    and is 4.6x random.
     """
     model = GCSL(
         "MultiInputPolicy",
@@ -58,7 +74,7 @@ def test_gcsl_reaches_goals_from_images():
         random_exploration_steps=1000,
         batch_size=64,
         buffer_size=3000,
-        policy_kwargs=dict(net_arch=[64]),
+        policy_kwargs=dict(net_arch=[64], horizon_conditioned=True),
     )
     assert model.replay_buffer.achieved_goal_key == "observation"
     model.learn(3000)

@@ -30,14 +30,18 @@ GoalLunarLanderContinuous-v0:
 
 FetchReach-v4:
   <<: *td3-sb3-her
-  n_timesteps: !!float 5e4
+  n_timesteps: !!float 2e4
 
 FetchPush-v4:
   <<: *td3-sb3-her
   n_timesteps: !!float 1e6
 
-PointMaze_UMaze-v3:
+PointMaze_UMaze-v3: &point-maze
   <<: *td3-sb3-her
   n_timesteps: !!float 3e5
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
+
+PointMaze_Medium-v3:
+  <<: *point-maze
+  n_timesteps: !!float 1e6
