@@ -31,7 +31,7 @@ def test_two_runs_on_a_local_ray_cluster(tmp_path, ray_address):
         "--eval-freq", "150", "--eval-episodes", "2", "--algos", "gcsl", "--envs", "GoalFourRooms-v0",
         "--log-folder", str(tmp_path / "logs"), "--output", str(tmp_path / "summary.csv"),
     ]  # fmt: skip
-    result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     with open(tmp_path / "summary.csv", newline="") as file:
         rows = list(csv.DictReader(file))

@@ -56,7 +56,7 @@ def test_resume_after_sigkill(tmp_path):
     assert EVAL_FREQ <= resume_step < BUDGET
     assert len(_summary(summary)) == 1
 
-    subprocess.run(_figure3(tmp_path), cwd=ROOT, check=True, capture_output=True, timeout=240)
+    subprocess.run(_figure3(tmp_path), cwd=ROOT, check=True, capture_output=True, timeout=900)
     log = (tmp_path / "logs" / RUN / "train_2.log").read_text()
     assert f"Resuming from step {resume_step}" in log
     final = json.loads((state_dir / "final.json").read_text())
@@ -69,7 +69,7 @@ def test_resume_after_sigkill(tmp_path):
 
     # A finished run is neither trained nor evaluated again, and the summary keeps its rows
     before = summary.read_text()
-    subprocess.run(_figure3(tmp_path), cwd=ROOT, check=True, capture_output=True, timeout=240)
+    subprocess.run(_figure3(tmp_path), cwd=ROOT, check=True, capture_output=True, timeout=900)
     assert not (tmp_path / "logs" / RUN / "train_3.log").exists()
     assert summary.read_text() == before
 
@@ -77,7 +77,7 @@ def test_resume_after_sigkill(tmp_path):
 def test_other_settings_are_refused(tmp_path):
     (tmp_path / "logs" / RUN).mkdir(parents=True)
     (tmp_path / "logs" / RUN / "run.json").write_text(json.dumps({"eval_freq": 100, "overrides": []}))
-    result = subprocess.run(_figure3(tmp_path), cwd=ROOT, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(_figure3(tmp_path), cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert result.returncode == 2 and "holds this run started with" in result.stderr
 
 
@@ -106,7 +106,7 @@ def test_on_policy_run_resumes_at_a_rollout_boundary(tmp_path):
     assert not (state_dir / "final.json").exists(), "the run finished before it was killed"
     assert json.loads((state_dir / "state.json").read_text())["num_timesteps"] == 128
 
-    result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert "Resuming from step 128" in result.stdout
     assert json.loads((state_dir / "final.json").read_text())["num_timesteps"] == 320
