@@ -74,6 +74,8 @@ def test_goal_is_a_later_state_of_the_same_episode():
     buffer = make_buffer()
     lengths = [5, 50, 1, 17, 30]
     add_episodes(buffer, [lengths])
+    # The one-step episode holds 1 of the 1,909 pairs: unseeded, 4,096 draws would miss it 12% of the time
+    np.random.seed(0)
     samples = buffer.sample(4096)
     check_relabeling(samples, dict(enumerate(lengths)))
     assert samples.weights.shape == (4096,) and th.all(samples.weights == 1)
