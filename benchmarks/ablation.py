@@ -18,7 +18,7 @@ import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from common import RESULTS_DIR, load_hyperparams, make_eval_env, write_csv
+from common import RESULTS_DIR, make_eval_env, write_csv, zoo_model_kwargs
 
 FIELDS = ("env", "variant", "seed", "timesteps", "eval_timesteps", "success_rate", "final_distance", "wall_seconds")
 
@@ -53,16 +53,6 @@ VARIANTS: dict[str, tuple[dict, dict]] = {
 }
 
 
-def zoo_settings(env_id: str) -> dict:
-    """The GCSL keyword arguments of ``gcsl.yml`` for ``env_id`` (empty when the file does not list it)."""
-    entry = dict(load_hyperparams("gcsl").get(env_id, {}))
-    for key in ("n_timesteps", "policy", "monitor_kwargs", "env_wrapper", "normalize", "n_envs", "frame_stack"):
-        entry.pop(key, None)
-    if "policy_kwargs" in entry:
-        entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own format: "dict(...)"
-    return entry
-
-
 def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) -> list[dict]:
     """
     Train one GCSL run and evaluate it every ``eval_freq`` steps.
@@ -82,8 +72,9 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) ->
 
     th.set_num_threads(1)
     changes, env_kwargs = VARIANTS[variant]
-    settings = {**zoo_settings(env_id), **changes}
-    settings["policy_kwargs"] = {**zoo_settings(env_id).get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}
+    file_settings = zoo_model_kwargs("gcsl", env_id)
+    settings = {**file_settings, **changes}
+    settings["policy_kwargs"] = {**file_settings.get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}
     # Each evaluation is also written to evaluations.csv as it happens, to follow long runs
     log_path = os.path.join(
         tempfile.gettempdir(), "sb3_gcsl_ablation", env_id, variant.replace(" ", "_"), f"s{seed}_n{timesteps}"

@@ -178,6 +178,34 @@ def warmup_overrides(hyperparams: dict[str, Any], timesteps: int) -> tuple[tuple
     return tuple(overrides)
 
 
+def zoo_model_kwargs(algo: str, env_id: str, timesteps: int | None = None, action_dim: int = 2) -> dict[str, Any]:
+    """
+    The constructor arguments that ``rl_zoo3.train`` derives from ``zoo_hyperparams/<algo>.yml`` for an env, for
+    benchmarks that build the model themselves.
+
+    :param algo: ``gcsl``, ``wgcsl`` or ``td3``
+    :param env_id: the env's entry in the file (an env the file does not list gets the library's defaults: ``{}``)
+    :param timesteps: training budget that scales the warm-up settings (``warmup_overrides``); None keeps the file's
+    :param action_dim: size of the env's actions (for TD3's action noise)
+    :return: keyword arguments of the algorithm (besides policy and env)
+    """
+    from rl_zoo3.utils import get_class_by_name
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    hyperparams = dict(load_hyperparams(algo).get(env_id, {}))
+    for name in ("n_timesteps", "monitor_kwargs", "env_wrapper", "policy"):
+        hyperparams.pop(name, None)
+    for name in ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs"):
+        if isinstance(hyperparams.get(name), str):
+            hyperparams[name] = eval(hyperparams[name], {"dict": dict, "get_class_by_name": get_class_by_name})
+    if hyperparams.pop("noise_type", None) == "normal":
+        std = hyperparams.pop("noise_std")
+        hyperparams["action_noise"] = NormalActionNoise(np.zeros(action_dim), std * np.ones(action_dim))
+    if timesteps is not None:
+        hyperparams.update(warmup_overrides(hyperparams, timesteps))
+    return hyperparams
+
+
 def zoo_train_command(
     algo: str,
     env_id: str,

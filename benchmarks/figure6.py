@@ -44,10 +44,9 @@ from common import (
     RESULTS_DIR,
     describe_machine,
     evaluate_model,
-    load_hyperparams,
     print_table,
-    warmup_overrides,
     write_csv,
+    zoo_model_kwargs,
 )
 
 ENV_ID = "GoalPusher-v0"
@@ -56,33 +55,6 @@ COLUMNS = ("method", "seed", "timesteps", "success_rate", "final_distance", "wal
 # Demonstrations and uniform trajectories of seed S use seeds disjoint from training (S) and evaluation (1000 + S)
 DEMO_SEED_OFFSET = 2000
 RANDOM_SEED_OFFSET = 3000
-
-
-def zoo_kwargs(algo: str, timesteps: int, env_id: str = ENV_ID, action_dim: int = 2) -> dict[str, Any]:
-    """
-    The constructor arguments that ``rl_zoo3.train`` derives from ``zoo_hyperparams/<algo>.yml`` for an env.
-
-    :param algo: ``gcsl`` or ``td3``
-    :param timesteps: training budget (scales the warm-up settings)
-    :param env_id: the env's entry in the file
-    :param action_dim: size of the env's actions (for the action noise of TD3)
-    :return: keyword arguments of ``GCSL`` / ``TD3`` (besides policy and env)
-    """
-    import numpy as np
-    from rl_zoo3.utils import get_class_by_name
-    from stable_baselines3.common.noise import NormalActionNoise
-
-    hyperparams = dict(load_hyperparams(algo)[env_id])
-    for name in ("n_timesteps", "monitor_kwargs", "env_wrapper", "policy"):
-        hyperparams.pop(name, None)
-    for name in ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs"):
-        if isinstance(hyperparams.get(name), str):
-            hyperparams[name] = eval(hyperparams[name], {"dict": dict, "get_class_by_name": get_class_by_name})
-    if hyperparams.pop("noise_type", None) == "normal":
-        std = hyperparams.pop("noise_std")
-        hyperparams["action_noise"] = NormalActionNoise(np.zeros(action_dim), std * np.ones(action_dim))
-    hyperparams.update(warmup_overrides(hyperparams, timesteps))
-    return hyperparams
 
 
 def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
@@ -133,7 +105,7 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
         demos = rollout_episodes(gym.make(ENV_ID), PusherScriptedPolicy(), args.demos, seed=DEMO_SEED_OFFSET + seed)
     env = gym.make(ENV_ID)
     if method.startswith("gcsl"):
-        kwargs = zoo_kwargs("gcsl", args.timesteps)
+        kwargs = zoo_model_kwargs("gcsl", ENV_ID, args.timesteps)
         if demos:
             kwargs.update(learning_starts=0, random_exploration_steps=0)
         model = GCSL("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)
@@ -141,7 +113,7 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
             model.add_demonstrations(demos)
             model.train_offline(args.pretrain_steps, log_interval=0)
     else:
-        kwargs = zoo_kwargs("td3", args.timesteps)
+        kwargs = zoo_model_kwargs("td3", ENV_ID, args.timesteps)
         if demos:
             kwargs.update(learning_starts=0)
         model = TD3("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)

@@ -29,8 +29,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import EVAL_EPISODES, RESULTS_DIR, describe_machine, evaluate_model, make_eval_env, print_table, write_csv
-from figure6 import zoo_kwargs
+from common import (
+    EVAL_EPISODES,
+    RESULTS_DIR,
+    describe_machine,
+    evaluate_model,
+    make_eval_env,
+    print_table,
+    write_csv,
+    zoo_model_kwargs,
+)
 
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "FetchReach-v4")
 KINDS = ("expert", "noisy-expert", "random")
@@ -80,7 +88,7 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
 
     make_eval_env(env_id, seed).close()  # registers gymnasium-robotics' envs if env_id is one
     env = make_goal_env(env_id)
-    kwargs = zoo_kwargs("gcsl", args.gradient_steps, env_id)
+    kwargs = zoo_model_kwargs("gcsl", env_id, args.gradient_steps)
     callback = Checkpoints()
     if data == "online":
         model = GCSL("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)

@@ -16,6 +16,7 @@ from sb3_gcsl.demonstrations import rollout_episodes
 from sb3_gcsl.envs.scripted import PusherScriptedPolicy
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import common
 import figure6
 
 
@@ -58,9 +59,9 @@ def test_td3_initialisation_clones_the_expert_and_fills_the_buffer():
 
 
 def test_zoo_kwargs_follow_the_hyperparameter_files():
-    gcsl = figure6.zoo_kwargs("gcsl", 2000)
+    gcsl = common.zoo_model_kwargs("gcsl", figure6.ENV_ID, 2000)
     assert gcsl["policy_kwargs"] == {"net_arch": [400, 300], "n_bins": 3, "horizon_conditioned": False}
     assert (gcsl["random_exploration_steps"], gcsl["learning_starts"]) == (200, 100)  # scaled to the budget
-    td3 = figure6.zoo_kwargs("td3", 100_000)
+    td3 = common.zoo_model_kwargs("td3", figure6.ENV_ID, 100_000)
     assert td3["replay_buffer_class"] is PaperHerReplayBuffer and td3["learning_starts"] == 1000
     np.testing.assert_allclose(td3["action_noise"]._sigma, [0.2, 0.2])
