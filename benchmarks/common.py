@@ -316,6 +316,31 @@ def evaluate_model(model: Any, env_id: str, seed: int, n_eval_episodes: int = EV
         env.close()
 
 
+def evaluation_row(
+    labels: dict[str, Any], model: Any, env_id: str, seed: int, n_eval_episodes: int, start: float
+) -> dict[str, Any]:
+    """
+    Evaluate ``model`` with :func:`evaluate_model` and print a progress line.
+
+    :param labels: the row's identifying columns (method, seed, step, ...), first in the row and in the printed line
+    :param model: anything with SB3's ``predict``
+    :param env_id: env id
+    :param seed: training seed
+    :param n_eval_episodes: episodes
+    :param start: ``time.time()`` at the start of the run, for the row's ``wall_seconds``
+    :return: ``labels`` plus ``success_rate``, ``final_distance`` and ``wall_seconds``
+    """
+    result = evaluate_model(model, env_id, seed, n_eval_episodes)
+    row = {
+        **labels,
+        "success_rate": result["success_rate"],
+        "final_distance": result["final_distance"],
+        "wall_seconds": round(time.time() - start, 1),
+    }
+    print(" ".join(str(value) for value in labels.values()), f"success {row['success_rate']:.2f}", flush=True)
+    return row
+
+
 def evaluate_checkpoint(
     algo: str, path: Path, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES
 ) -> tuple[int, dict[str, Any]]:

@@ -44,6 +44,7 @@ from common import (
     RESULTS_DIR,
     describe_machine,
     evaluate_model,
+    evaluation_row,
     print_table,
     write_csv,
     zoo_model_kwargs,
@@ -81,18 +82,8 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
     rows: list[dict[str, Any]] = []
 
     def evaluate(model: Any, timesteps: int) -> None:
-        result = evaluate_model(model, ENV_ID, seed, args.eval_episodes)
-        rows.append(
-            {
-                "method": method,
-                "seed": seed,
-                "timesteps": timesteps,
-                "success_rate": result["success_rate"],
-                "final_distance": result["final_distance"],
-                "wall_seconds": round(time.time() - start, 1),
-            }
-        )
-        print(f"{method} seed {seed} step {timesteps}: success {result['success_rate']:.2f}", flush=True)
+        row = dict(method=method, seed=seed, timesteps=timesteps)
+        rows.append(evaluation_row(row, model, ENV_ID, seed, args.eval_episodes, start))
 
     class Checkpoints(BaseCallback):
         def _on_step(self) -> bool:

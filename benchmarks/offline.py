@@ -33,7 +33,7 @@ from common import (
     EVAL_EPISODES,
     RESULTS_DIR,
     describe_machine,
-    evaluate_model,
+    evaluation_row,
     make_eval_env,
     print_table,
     write_csv,
@@ -70,13 +70,8 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
     rows: list[dict[str, Any]] = []
 
     def evaluate(model: Any, steps: int) -> None:
-        result = evaluate_model(model, env_id, seed, args.eval_episodes)
-        rows.append(
-            {"env": env_id, "data": data, "episodes": n_episodes, "seed": seed, "steps": steps,
-             "success_rate": result["success_rate"], "final_distance": result["final_distance"],
-             "wall_seconds": round(time.time() - start, 1)}
-        )  # fmt: skip
-        print(f"{env_id} {data} x{n_episodes} seed {seed} step {steps}: success {result['success_rate']:.2f}", flush=True)
+        row = dict(env=env_id, data=data, episodes=n_episodes, seed=seed, steps=steps)
+        rows.append(evaluation_row(row, model, env_id, seed, args.eval_episodes, start))
 
     class Checkpoints(BaseCallback):
         """Evaluates every ``eval_freq`` calls: gradient steps offline, env steps online."""
