@@ -5,7 +5,7 @@ these tests' settings and evaluation at 4,000 steps, seeds 0-3:
 - GCSL's defaults (a time-varying policy, since the env has a time limit; actions sampled from it): 0.76, 0.72,
   0.78, 0.77. The threshold 0.5 keeps a margin under the worst seed.
 - The paper's method, as ``zoo_hyperparams/gcsl.yml`` runs it on the paper's tasks (time-invariant policy, actions
-  sampled from it): 0.58, 0.54, 0.39, 0.49. The threshold 0.3 keeps a margin under the worst seed. (Collecting with
+  sampled from it): 0.50, 0.54, 0.49, 0.54. The threshold 0.3 keeps a margin under the worst seed. (Collecting with
   the most likely action instead, as the authors' code does: 0.42, 0.38, 0.40, 0.37.)
 Uniformly random actions reach 0.012 (500 episodes).
 """
