@@ -6,7 +6,11 @@ with ``evaluate_goal_policy`` (50 greedy episodes, evaluation env seeded 1000 + 
 
     python benchmarks/ablation.py --env GoalFourRooms-v0 --seeds 3 --timesteps 40000 --variants "sampled (paper's text)" \
         "greedy (authors' code)"
+    python benchmarks/ablation.py --env GoalPusher-v0 --seeds 3 --timesteps 200000 --variants figure7
     python benchmarks/ablation.py --list
+
+``--variants figure7`` runs the paper's Figure 7: its GCSL and the four ablations of Appendix A.4 (inverse model,
+on-policy, fixed data collection, time-varying policy with both horizon encodings); ``plot_ablation.py`` plots them.
 
 Resumable: every finished run appends its rows to the CSV (default ``benchmarks/results/variants.csv``), and runs
 already there (same env, variant, seed and budget) are not redone. Prints a table of the last evaluation.
@@ -30,6 +34,8 @@ SAMPLED = {"exploration_alpha": 1.0}
 GREEDY = {"exploration_alpha": float("inf")}
 TIME_INVARIANT = {"horizon_conditioned": False}
 TIME_VARYING = {"horizon_conditioned": True}
+# Uniformly random actions for every step of any budget below this
+FIXED_DATA_STEPS = 10**9
 VARIANTS: dict[str, tuple[dict, dict]] = {
     "sampled (paper's text)": ({**SAMPLED, "policy_kwargs": TIME_INVARIANT}, {}),
     "greedy (authors' code)": ({**GREEDY, "policy_kwargs": TIME_INVARIANT}, {}),
@@ -50,7 +56,26 @@ VARIANTS: dict[str, tuple[dict, dict]] = {
         {},
     ),
     "WGCSL, sampled": ({"algo": "wgcsl", **SAMPLED, "policy_kwargs": TIME_INVARIANT}, {}),
+    # The paper's ablations (Section 5.3, Appendix A.4, Figure 7), each against "sampled (paper's text)"
+    "inverse model (h = 1)": (
+        {**SAMPLED, "policy_kwargs": TIME_INVARIANT, "replay_buffer_kwargs": {"max_relabel_horizon": 1}},
+        {},
+    ),
+    "on-policy (latest 10,000 transitions)": ({**SAMPLED, "policy_kwargs": TIME_INVARIANT, "buffer_size": 10_000}, {}),
+    "fixed data collection (uniform random actions)": (
+        {"random_exploration_steps": FIXED_DATA_STEPS, "policy_kwargs": TIME_INVARIANT},
+        {},
+    ),
 }
+# The paper's Figure 7: the baseline and its four ablations (the time-varying policy in both horizon encodings)
+FIGURE7_VARIANTS = (
+    "sampled (paper's text)",
+    "inverse model (h = 1)",
+    "on-policy (latest 10,000 transitions)",
+    "fixed data collection (uniform random actions)",
+    "sampled, time-varying",
+    "sampled, time-varying, thermometer horizon (authors' encoding)",
+)
 
 
 def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) -> list[dict]:
@@ -110,7 +135,9 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=50_000)
     parser.add_argument("--eval-freq", type=int, default=10_000)
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--variants", nargs="+", default=["greedy (authors' code)"], choices=list(VARIANTS), metavar="VARIANT")
+    parser.add_argument(
+        "--variants", nargs="+", default=["greedy (authors' code)"], choices=[*VARIANTS, "figure7"], metavar="VARIANT"
+    )
     parser.add_argument("--output", default=str(RESULTS_DIR / "variants.csv"))
     parser.add_argument("--list", action="store_true", help="print the variants and exit")
     args = parser.parse_args()
@@ -121,12 +148,13 @@ def main() -> None:
 
     import pandas as pd
 
+    variants = [name for variant in args.variants for name in (FIGURE7_VARIANTS if variant == "figure7" else [variant])]
     done = pd.read_csv(args.output) if os.path.exists(args.output) else pd.DataFrame(columns=FIELDS)
     finished = set(zip(done["env"], done["variant"], done["seed"], done["timesteps"], strict=True))
     jobs = [
         (args.env, variant, seed, args.timesteps, args.eval_freq)
         for seed in range(args.seeds)
-        for variant in args.variants
+        for variant in variants
         if (args.env, variant, seed, args.timesteps) not in finished
     ]
     with ProcessPoolExecutor(args.jobs) as pool:

@@ -183,13 +183,14 @@ def zoo_model_kwargs(algo: str, env_id: str, timesteps: int | None = None, actio
     The constructor arguments that ``rl_zoo3.train`` derives from ``zoo_hyperparams/<algo>.yml`` for an env, for
     benchmarks that build the model themselves.
 
-    :param algo: ``gcsl``, ``wgcsl`` or ``td3``
+    :param algo: ``gcsl``, ``wgcsl``, ``td3`` or ``td3_sb3her`` (a file name of ``zoo_hyperparams/``)
     :param env_id: the env's entry in the file (an env the file does not list gets the library's defaults: ``{}``)
     :param timesteps: training budget that scales the warm-up settings (``warmup_overrides``); None keeps the file's
     :param action_dim: size of the env's actions (for TD3's action noise)
     :return: keyword arguments of the algorithm (besides policy and env)
     """
     from rl_zoo3.utils import get_class_by_name
+    from stable_baselines3 import HerReplayBuffer
     from stable_baselines3.common.noise import NormalActionNoise
 
     hyperparams = dict(load_hyperparams(algo).get(env_id, {}))
@@ -197,7 +198,9 @@ def zoo_model_kwargs(algo: str, env_id: str, timesteps: int | None = None, actio
         hyperparams.pop(name, None)
     for name in ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs"):
         if isinstance(hyperparams.get(name), str):
-            hyperparams[name] = eval(hyperparams[name], {"dict": dict, "get_class_by_name": get_class_by_name})
+            # the names rl_zoo3's exp_manager evaluates these strings with
+            namespace = {"dict": dict, "get_class_by_name": get_class_by_name, "HerReplayBuffer": HerReplayBuffer}
+            hyperparams[name] = eval(hyperparams[name], namespace)
     if hyperparams.pop("noise_type", None) == "normal":
         std = hyperparams.pop("noise_std")
         hyperparams["action_noise"] = NormalActionNoise(np.zeros(action_dim), std * np.ones(action_dim))

@@ -1,0 +1,96 @@
+"""
+Plot ``benchmarks/ablation.py``'s runs as the paper's Figure 7: one panel per env, success rate against env steps, one
+line per variant (mean over seeds, standard deviation shaded). For each env the runs of its largest budget are
+plotted (``--timesteps ENV=N`` picks another). Prints the last evaluation of each line (mean +- std over seeds)::
+
+    python benchmarks/plot_ablation.py [--csv benchmarks/results/variants.csv] [--output docs/figures/figure7.png] \\
+        [--envs GoalFourRooms-v0 GoalPusher-v0 GoalLunarLander-v0] [--variants figure7]
+"""
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+from ablation import FIGURE7_VARIANTS
+from common import REPO, RESULTS_DIR, print_table
+
+
+def select(results: pd.DataFrame, env_id: str, variants: list[str], timesteps: int | None) -> pd.DataFrame:
+    """
+    :param results: the rows of ``variants.csv``
+    :param env_id: env id
+    :param variants: the variants to keep
+    :param timesteps: the runs' budget (None: the env's largest budget among those variants)
+    :return: the env's rows of those variants at that budget
+    """
+    rows = results[(results["env"] == env_id) & results["variant"].isin(variants)]
+    if rows.empty:
+        return rows
+    return rows[rows["timesteps"] == (timesteps or rows["timesteps"].max())]
+
+
+def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: dict[str, int], path: Path) -> list[dict]:
+    """
+    :param results: the rows of ``variants.csv``
+    :param envs: one panel each
+    :param variants: one line each
+    :param budgets: env id -> budget of the runs to plot (default: the largest)
+    :param path: the PNG file
+    :return: the last evaluation of each line, as table rows
+    """
+    fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 3.8), squeeze=False)
+    table = []
+    for ax, env_id in zip(axes[0], envs, strict=True):
+        rows = select(results, env_id, variants, budgets.get(env_id))
+        for variant in variants:
+            runs = rows[rows["variant"] == variant]
+            if runs.empty:
+                continue
+            curve = runs.groupby("eval_timesteps")["success_rate"].agg(["mean", "std"]).fillna(0.0)
+            ax.plot(curve.index, curve["mean"], label=variant)
+            ax.fill_between(curve.index, curve["mean"] - curve["std"], curve["mean"] + curve["std"], alpha=0.2)
+            last = runs[runs["eval_timesteps"] == runs["eval_timesteps"].max()]["success_rate"]
+            table.append(
+                {
+                    "env": env_id,
+                    "budget": int(runs["timesteps"].iloc[0]),
+                    "variant": variant,
+                    "success (last)": f"{last.mean():.2f} ± {last.std(ddof=0):.2f}",
+                    "seeds": len(last),
+                }
+            )
+        ax.set_title(env_id)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("success rate")
+        ax.set_ylim(0, 1)
+    handles, labels = next(((h, lab) for h, lab in (ax.get_legend_handles_labels() for ax in axes[0]) if h), ([], []))
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize="small")
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return table
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "variants.csv")
+    parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "figure7.png")
+    parser.add_argument("--envs", nargs="+", default=["GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0"])
+    parser.add_argument("--variants", nargs="+", default=["figure7"], help="variant names, or figure7 for its six")
+    parser.add_argument("--timesteps", nargs="*", default=[], metavar="ENV=N", help="budget of an env's runs")
+    args = parser.parse_args()
+    variants = [name for variant in args.variants for name in (FIGURE7_VARIANTS if variant == "figure7" else [variant])]
+    budgets = {env_id: int(float(n)) for env_id, n in (item.split("=") for item in args.timesteps)}
+    table = plot(pd.read_csv(args.csv), args.envs, variants, budgets, args.output)
+    if table:
+        print_table(table, list(table[0]))
+    print(f"wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()
