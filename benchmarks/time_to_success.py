@@ -9,12 +9,14 @@ Learners, each with its shipped hyperparameter file entry for the env:
 - ``td3``: ``zoo_hyperparams/td3_sb3her.yml`` ("TD3 + SB3 HER", what SB3 users run).
 
 Every ``--eval-freq`` env steps the model is evaluated with the paper's protocol (``common.evaluate_model``: 50 greedy
-episodes, the same goals for both learners of a seed), with the clock stopped: ``train_seconds`` is the time spent in
-``learn`` outside the evaluations (collection and gradient steps). A run stops at the first evaluation at or above
+episodes, the same goals for both learners of a seed), with the clocks stopped: ``train_seconds`` is the wall-clock
+time spent in ``learn`` outside the evaluations (collection and gradient steps), ``train_cpu_seconds`` the process's
+CPU time over the same spans (with one thread, the wall-clock time the run would take on an otherwise idle core: it
+does not grow when other jobs share the machine). A run stops at the first evaluation at or above
 ``--target`` or at ``--max-steps``. Rows (one per evaluation) go to ``--output`` (default
 ``benchmarks/results/time_to_success.csv``); finished runs are not redone. The printed table gives, per env, the
-median over seeds of each learner's steps and seconds to the target, and the median over seeds of the per-seed
-ratio GCSL time / TD3 time (a seed where a learner misses the target counts its whole budget, marked ``>``).
+median over seeds of each learner's steps, seconds and CPU seconds to the target, and the median over seeds of the
+per-seed ratios GCSL time / TD3 time (a seed where a learner misses the target counts its whole budget, marked ``>``).
 
     python benchmarks/time_to_success.py --envs GoalFourRooms-v0 FetchReach-v4 --seeds 3 --eval-freq 1000
 """
@@ -38,7 +40,7 @@ from sb3_gcsl.envs.wrappers import make_goal_env
 
 gym.register_envs(gymnasium_robotics)
 
-FIELDS = ("env", "learner", "seed", "timesteps", "success_rate", "final_distance", "train_seconds")
+FIELDS = ("env", "learner", "seed", "timesteps", "success_rate", "final_distance", "train_seconds", "train_cpu_seconds")
 LEARNERS = ("gcsl", "td3")
 
 
@@ -62,16 +64,17 @@ class TimedEvaluation(BaseCallback):
         self.env_id, self.seed, self.eval_freq, self.target = env_id, seed, eval_freq, target
         self.n_eval_episodes, self.labels = n_eval_episodes, labels
         self.rows: list[dict[str, Any]] = []
-        self.train_seconds = 0.0
-        self._resumed = 0.0
+        self.train_seconds = self.train_cpu_seconds = 0.0
+        self._resumed = self._resumed_cpu = 0.0
 
     def _on_training_start(self) -> None:
-        self._resumed = time.perf_counter()
+        self._resumed, self._resumed_cpu = time.perf_counter(), time.process_time()
 
     def _on_step(self) -> bool:
         if self.num_timesteps % self.eval_freq:
             return True
         self.train_seconds += time.perf_counter() - self._resumed
+        self.train_cpu_seconds += time.process_time() - self._resumed_cpu
         result = evaluate_model(self.model, self.env_id, self.seed, self.n_eval_episodes)
         self.rows.append(
             {
@@ -80,10 +83,11 @@ class TimedEvaluation(BaseCallback):
                 "success_rate": result["success_rate"],
                 "final_distance": round(result["final_distance"], 4),
                 "train_seconds": round(self.train_seconds, 1),
+                "train_cpu_seconds": round(self.train_cpu_seconds, 1),
             }
         )
         print(*self.labels.values(), self.num_timesteps, f"success {result['success_rate']:.2f}", flush=True)
-        self._resumed = time.perf_counter()
+        self._resumed, self._resumed_cpu = time.perf_counter(), time.process_time()
         return result["success_rate"] < self.target
 
 
@@ -121,7 +125,12 @@ def time_to_target(runs: pd.DataFrame, target: float) -> dict[str, Any]:
     """
     hits = runs[runs["success_rate"] >= target]
     row = hits.iloc[0] if len(hits) else runs.iloc[-1]
-    return {"steps": int(row["timesteps"]), "seconds": float(row["train_seconds"]), "reached": bool(len(hits))}
+    return {
+        "steps": int(row["timesteps"]),
+        "seconds": float(row["train_seconds"]),
+        "cpu_seconds": float(row["train_cpu_seconds"]),
+        "reached": bool(len(hits)),
+    }
 
 
 def summarize(results: pd.DataFrame, target: float) -> list[dict[str, Any]]:
@@ -140,12 +149,13 @@ def summarize(results: pd.DataFrame, target: float) -> list[dict[str, Any]]:
         for learner in LEARNERS:
             hits = [times[learner] for times in paired]
             missed = "" if all(hit["reached"] for hit in hits) else ">"
-            row[f"{learner} steps"] = f"{missed}{median([hit['steps'] for hit in hits]):.0f}" if hits else "-"
-            row[f"{learner} seconds"] = f"{missed}{median([hit['seconds'] for hit in hits]):.0f}" if hits else "-"
-        ratios = [times["gcsl"]["seconds"] / times["td3"]["seconds"] for times in paired]
-        row["gcsl / td3 time (median, per seed)"] = (
-            f"{median(ratios):.2f} ({', '.join(f'{ratio:.2f}' for ratio in ratios)})" if ratios else "-"
-        )
+            for name in ("steps", "seconds", "cpu_seconds"):
+                row[f"{learner} {name}"] = f"{missed}{median([hit[name] for hit in hits]):.0f}" if hits else "-"
+        for name in ("seconds", "cpu_seconds"):
+            ratios = [times["gcsl"][name] / times["td3"][name] for times in paired]
+            row[f"gcsl / td3 {name} (median; per seed)"] = (
+                f"{median(ratios):.2f} ({', '.join(f'{ratio:.2f}' for ratio in ratios)})" if ratios else "-"
+            )
         table.append(row)
     return table
 
