@@ -3,9 +3,10 @@ Where a GoalFourRooms-v0 policy fails: the success rate of saved models by the r
 evaluated with the paper's protocol on ``common.make_eval_env``'s goals (greedy episodes, success = final distance
 under 0.08 m), and every episode is also classified by the goal's room (the start is in the bottom-left room; the
 top-right room is two doorways away) and by whether the agent came within the success radius at any step (so a
-failure that reached the goal and left it is told apart from one that never got there).
+failure that reached the goal and left it is told apart from one that never got there). ``--sampled`` also evaluates
+each model with actions sampled from its policy instead of its most likely actions.
 
-    python benchmarks/four_rooms_by_room.py --algo gcsl --seed 0 --episodes 200 \\
+    python benchmarks/four_rooms_by_room.py --algo gcsl --seed 0 --episodes 200 --sampled \\
         logs/figure3/gcsl_GoalFourRooms-v0_seed0_n200000/gcsl/GoalFourRooms-v0_1/rl_model_*_steps.zip
 """
 
@@ -25,11 +26,12 @@ def room(goal: np.ndarray) -> str:
     return ROOMS[int(goal[0] > 0) + 2 * int(goal[1] > 0)]
 
 
-def episodes(model: Any, seed: int, n_episodes: int) -> list[dict[str, Any]]:
+def episodes(model: Any, seed: int, n_episodes: int, deterministic: bool = True) -> list[dict[str, Any]]:
     """
     :param model: anything with SB3's ``predict``
     :param seed: training seed (selects the evaluation goals)
-    :param n_episodes: greedy episodes
+    :param n_episodes: episodes
+    :param deterministic: greedy actions (the paper's protocol) instead of samples of the policy
     :return: per episode: the goal's room, the final and the smallest distance to the goal
     """
     env = make_eval_env("GoalFourRooms-v0", seed)
@@ -38,7 +40,7 @@ def episodes(model: Any, seed: int, n_episodes: int) -> list[dict[str, Any]]:
         obs, _ = env.reset()  # the goals of evaluate_model, which also resets before each episode
         goal, distances, state, done, start = obs["desired_goal"].copy(), [], None, False, True
         while not done:
-            action, state = model.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
+            action, state = model.predict(obs, state=state, episode_start=np.array([start]), deterministic=deterministic)
             obs, _, terminated, truncated, _ = env.step(action)
             distances.append(float(np.linalg.norm(obs["achieved_goal"] - goal)))
             done, start = terminated or truncated, False
@@ -76,6 +78,7 @@ def main() -> None:
     parser.add_argument("--algo", default="gcsl", help="zoo algorithm name of the models")
     parser.add_argument("--seed", type=int, default=0, help="training seed (evaluation goals)")
     parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--sampled", action="store_true", help="also evaluate with actions sampled from the policy")
     args = parser.parse_args()
 
     import torch as th
@@ -85,7 +88,9 @@ def main() -> None:
     rows = []
     for path in args.models:
         model = ALGOS[args.algo].load(path, device="cpu", custom_objects={"buffer_size": 1})
-        rows += table_rows(f"{path.stem} ({model.num_timesteps} steps)", episodes(model, args.seed, args.episodes))
+        for deterministic in (True, False) if args.sampled else (True,):
+            label = f"{path.stem} ({model.num_timesteps} steps, {'greedy' if deterministic else 'sampled'})"
+            rows += table_rows(label, episodes(model, args.seed, args.episodes, deterministic))
     print_table(rows, list(rows[0]))
 
 
