@@ -22,7 +22,7 @@ import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from common import RESULTS_DIR, make_eval_env, write_csv, zoo_model_kwargs
+from common import RESULTS_DIR, make_eval_env, mean_std, write_csv, zoo_model_kwargs
 
 FIELDS = ("env", "variant", "seed", "timesteps", "eval_timesteps", "success_rate", "final_distance", "wall_seconds")
 
@@ -167,11 +167,8 @@ def main() -> None:
     print("| variant | step | success (mean ± std over seeds) | final distance | seeds |")
     print("| --- | --- | --- | --- | --- |")
     for (variant, step), group in results.groupby(["variant", "eval_timesteps"], sort=False):
-        success, distance = group["success_rate"].to_numpy(), group["final_distance"].to_numpy()
-        print(
-            f"| {variant} | {step} | {success.mean():.2f} ± {success.std():.2f} | "
-            f"{distance.mean():.3f} ± {distance.std():.3f} | {len(group)} |"
-        )
+        success, distance = mean_std(group["success_rate"]), mean_std(group["final_distance"], 3)
+        print(f"| {variant} | {step} | {success} | {distance} | {len(group)} |")
 
 
 if __name__ == "__main__":

@@ -73,6 +73,28 @@ def median(values: Sequence[float]) -> float:
     return float(np.median(np.asarray(values, dtype=np.float64)))
 
 
+def mean_std(values: Sequence[float], digits: int = 2) -> str:
+    """:return: ``"mean ± std"`` of ``values`` (standard deviation over them, ``ddof=0``), with ``digits`` decimals"""
+    values = np.asarray(values, dtype=np.float64)
+    return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
+
+
+def parse_budgets(items: Sequence[str]) -> dict[str, int]:
+    """:return: ``{env id: budget}`` from command-line items ``ENV=N`` (``N`` may be written ``2e5``)"""
+    return {env_id: int(float(n)) for env_id, n in (item.split("=", 1) for item in items)}
+
+
+def save_figure(fig: Any, path: Path | str) -> Path:
+    """Write a matplotlib figure as a PNG (its folder is created) and close it. :return: the path"""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def format_value(value: Any) -> str:
     """Floats with 3 significant digits (4 from 1000 on), everything else as ``str``."""
     if isinstance(value, float):

@@ -78,7 +78,16 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from common import EVAL_EPISODES, RESULTS_DIR, describe_machine, evaluate_model, load_hyperparams, write_csv, zoo_model_kwargs
+from common import (
+    EVAL_EPISODES,
+    RESULTS_DIR,
+    describe_machine,
+    evaluate_model,
+    load_hyperparams,
+    mean_std,
+    write_csv,
+    zoo_model_kwargs,
+)
 
 # Image env -> the state task whose hyperparameter file entries (and budget) it uses
 STATE_TASKS = {
@@ -288,11 +297,9 @@ def main() -> None:
     print("| env | method | budget | success (mean ± std over seeds) | final distance | train CPU hours | seeds |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
     for (env_id, method, budget), group in last.groupby(["env", "method", "timesteps"], sort=False):
-        success, distance = group["success_rate"].to_numpy(), group["final_distance"].to_numpy()
-        print(
-            f"| {env_id} | {method} | {budget} | {success.mean():.2f} ± {success.std():.2f} | "
-            f"{distance.mean():.3f} ± {distance.std():.3f} | {group['train_cpu_seconds'].mean() / 3600:.2f} | {len(group)} |"
-        )
+        success, distance = mean_std(group["success_rate"]), mean_std(group["final_distance"], 3)
+        hours = group["train_cpu_seconds"].mean() / 3600
+        print(f"| {env_id} | {method} | {budget} | {success} | {distance} | {hours:.2f} | {len(group)} |")
 
 
 if __name__ == "__main__":

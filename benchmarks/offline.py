@@ -28,13 +28,13 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from common import (
     EVAL_EPISODES,
     RESULTS_DIR,
     describe_machine,
     evaluation_row,
     make_eval_env,
+    mean_std,
     print_table,
     write_csv,
     zoo_model_kwargs,
@@ -141,11 +141,10 @@ def main() -> None:
     for env_id, kind, n_episodes in dict.fromkeys((env_id, kind, n) for env_id, kind, n, _ in runs):
         last = [row for row in rows if (row["env"], row["data"], row["episodes"]) == (env_id, kind, n_episodes)]
         last = [row for row in last if row["steps"] == max(r["steps"] for r in last)]
-        success, distance = (np.array([row[key] for row in last]) for key in ("success_rate", "final_distance"))
+        success, distance = ([row[key] for row in last] for key in ("success_rate", "final_distance"))
         table.append(
             {"env": env_id, "data": kind, "episodes": n_episodes or "-", "seeds": len(last), "steps": last[0]["steps"],
-             "success rate": f"{success.mean():.2f} ± {success.std():.2f}",
-             "final distance": f"{distance.mean():.3f} ± {distance.std():.3f}"}
+             "success rate": mean_std(success), "final distance": mean_std(distance, 3)}
         )  # fmt: skip
     print_table(table, ["env", "data", "episodes", "seeds", "steps", "success rate", "final distance"])
     print(f"Wrote {args.output}")

@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
 from ablation import FIGURE7_VARIANTS
-from common import REPO, RESULTS_DIR, print_table
+from common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
 
 
 def select(results: pd.DataFrame, env_id: str, variants: list[str], timesteps: int | None) -> pd.DataFrame:
@@ -59,7 +59,7 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
                     "env": env_id,
                     "budget": int(runs["timesteps"].iloc[0]),
                     "variant": variant,
-                    "success (last)": f"{last.mean():.2f} ± {last.std(ddof=0):.2f}",
+                    "success (last)": mean_std(last),
                     "seeds": len(last),
                 }
             )
@@ -70,9 +70,7 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
     handles, labels = next(((h, lab) for h, lab in (ax.get_legend_handles_labels() for ax in axes[0]) if h), ([], []))
     fig.legend(handles, labels, loc="lower center", ncol=3, fontsize="small")
     fig.tight_layout(rect=(0, 0.12, 1, 1))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
     return table
 
 
@@ -85,7 +83,7 @@ def main() -> None:
     parser.add_argument("--timesteps", nargs="*", default=[], metavar="ENV=N", help="budget of an env's runs")
     args = parser.parse_args()
     variants = [name for variant in args.variants for name in (FIGURE7_VARIANTS if variant == "figure7" else [variant])]
-    budgets = {env_id: int(float(n)) for env_id, n in (item.split("=") for item in args.timesteps)}
+    budgets = parse_budgets(args.timesteps)
     table = plot(pd.read_csv(args.csv), args.envs, variants, budgets, args.output)
     if table:
         print_table(table, list(table[0]))

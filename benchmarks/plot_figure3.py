@@ -24,7 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, describe_machine, load_hyperparams, warmup_overrides
+from common import REPO, RESULTS_DIR, describe_machine, load_hyperparams, save_figure, warmup_overrides
 from figure3 import ALGOS, ENVS, METHODS, Run, run_folder, zoo_command
 
 LABELS = {name: method.label for name, method in METHODS.items()}
@@ -62,9 +62,7 @@ def plot_metric(summary: pd.DataFrame, metric: str, path: Path) -> None:
         ax.legend(fontsize=8)
     axes[0][0].set_ylabel(METRICS[metric][0])
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def mean_std(values: pd.Series, digits: int) -> str:

@@ -16,7 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, print_table
+from common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
 
 # Panel title -> its envs; method -> line label
 PANELS = {
@@ -54,7 +54,7 @@ def plot(results: pd.DataFrame, budgets: dict[str, int], path: Path) -> list[dic
                         "env": env_id,
                         "method": line_label,
                         "budget": int(runs["timesteps"].iloc[0]),
-                        "success (last)": f"{last.mean():.2f} ± {last.std(ddof=0):.2f}",
+                        "success (last)": mean_std(last),
                         "seeds": len(last),
                     }
                 )
@@ -66,9 +66,7 @@ def plot(results: pd.DataFrame, budgets: dict[str, int], path: Path) -> list[dic
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize="small")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
     return table
 
 
@@ -78,7 +76,7 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "figure4.png")
     parser.add_argument("--timesteps", nargs="*", default=[], metavar="ENV=N", help="budget of an env's runs")
     args = parser.parse_args()
-    budgets = {env_id: int(float(n)) for env_id, n in (item.split("=") for item in args.timesteps)}
+    budgets = parse_budgets(args.timesteps)
     table = plot(pd.read_csv(args.csv), budgets, args.output)
     if table:
         print_table(table, list(table[0]))

@@ -15,7 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, print_table
+from common import REPO, RESULTS_DIR, print_table, save_figure
 
 LABELS = {
     "gcsl": "GCSL",
@@ -51,9 +51,7 @@ def plot(results: pd.DataFrame, path: Path) -> None:
     axes[0].legend(fontsize=7)
     fig.suptitle("GoalPusher-v0: initialising from demonstrations (paper Figure 6)", fontsize=10)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def summary_rows(results: pd.DataFrame) -> list[dict[str, str]]:

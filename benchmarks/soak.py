@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import torch as th
-from common import REPO, RESULTS_DIR, register_test_envs, write_csv
+from common import REPO, RESULTS_DIR, register_test_envs, save_figure, write_csv
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_gcsl import GCSL
@@ -88,8 +88,7 @@ def plot(rows: list[tuple[int, float, float, bool]], buffer_size: int, path: Pat
     ax.legend(loc="lower right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
 
 
 def main() -> None:
