@@ -1,8 +1,9 @@
 """
 GCSL variants against the shipped settings: what the authors' code does differently, the paper's ablations, and
 options beyond the paper. Each run trains GCSL with ``zoo_hyperparams/gcsl.yml``'s settings for the env (the
-library defaults for envs it does not list) changed by one variant, and evaluates it every ``--eval-freq`` steps
-with ``evaluate_goal_policy`` (50 greedy episodes, evaluation env seeded 1000 + seed), as ``figure3.py`` does.
+library defaults for envs it does not list) changed by one variant, saves a checkpoint every ``--eval-freq`` steps
+and evaluates each with ``common.evaluate_model`` (``evaluate_goal_policy``, 50 greedy episodes on the goals of
+``make_eval_env``, seeded 1000 + seed: the same goals for every checkpoint of a seed), as ``figure3.py`` does.
 
     python benchmarks/ablation.py --env GoalFourRooms-v0 --seeds 3 --timesteps 40000 --variants "sampled (paper's text)" \
         "greedy (authors' code)"
@@ -12,18 +13,24 @@ with ``evaluate_goal_policy`` (50 greedy episodes, evaluation env seeded 1000 + 
 ``--variants figure7`` runs the paper's Figure 7: its GCSL and the four ablations of Appendix A.4 (inverse model,
 on-policy, fixed data collection, time-varying policy with both horizon encodings); ``plot_ablation.py`` plots them.
 
-Resumable: every finished run appends its rows to the CSV (default ``benchmarks/results/variants.csv``), and runs
-already there (same env, variant, seed and budget) are not redone. Prints a table of the last evaluation.
+Resumable: a run trains through ``resumable_train.train_resumably`` in ``--state-dir`` (default ``logs/ablation``,
+git-ignored): stopped at any point (SIGKILL included), the same command goes on from its last resume point (at most
+``--eval-freq`` steps lost). Every finished run appends its rows to the CSV (default
+``benchmarks/results/variants.csv``), and runs already there (same env, variant, seed and budget) are not redone.
+``wall_seconds`` is the training time up to the checkpoint (all segments, evaluation excluded). Prints a table of
+the last evaluation.
 """
 
 import argparse
 import os
-import tempfile
-import time
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
+from pathlib import Path
 
-from common import RESULTS_DIR, make_eval_env, mean_std, write_csv, zoo_model_kwargs
+from common import REPO, RESULTS_DIR, evaluate_model, mean_std, read_json, write_csv, zoo_model_kwargs
+from resumable_train import checkpoint_path, train_resumably
 
+STATE_ROOT = REPO / "logs" / "ablation"
 FIELDS = ("env", "variant", "seed", "timesteps", "eval_timesteps", "success_rate", "final_distance", "wall_seconds")
 
 # name -> (keyword arguments of the algorithm, env keyword arguments), on top of gcsl.yml's entry for the env;
@@ -78,21 +85,22 @@ FIGURE7_VARIANTS = (
 )
 
 
-def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) -> list[dict]:
+def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int, state_root: Path = STATE_ROOT) -> list[dict]:
     """
-    Train one GCSL run and evaluate it every ``eval_freq`` steps.
+    Train one GCSL run (resumably: ``resumable_train.train_resumably``), then evaluate its checkpoint of every multiple
+    of ``eval_freq`` steps with ``common.evaluate_model`` (the same goals for every checkpoint of a seed).
 
     :param env_id: env id
     :param variant: key of ``VARIANTS``
     :param seed: training seed (evaluation env: ``make_eval_env``, seeded with ``EVAL_SEED_OFFSET`` + seed)
     :param timesteps: env steps
     :param eval_freq: env steps between evaluations
+    :param state_root: folder of the runs' checkpoints and resume points
     :return: one row per evaluation
     """
     import torch as th
 
     from sb3_gcsl import GCSL, WGCSL
-    from sb3_gcsl.common.evaluation import GoalEvalCallback
     from sb3_gcsl.envs.wrappers import make_goal_env
 
     th.set_num_threads(1)
@@ -100,19 +108,20 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) ->
     file_settings = zoo_model_kwargs("gcsl", env_id)
     settings = {**file_settings, **changes}
     settings["policy_kwargs"] = {**file_settings.get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}
-    # Each evaluation is also written to evaluations.csv as it happens, to follow long runs
-    log_path = os.path.join(
-        tempfile.gettempdir(), "sb3_gcsl_ablation", env_id, variant.replace(" ", "_"), f"s{seed}_n{timesteps}"
-    )
-    callback = GoalEvalCallback(make_eval_env(env_id, seed, **env_kwargs), eval_freq=eval_freq, log_path=log_path, verbose=0)
-    start = time.perf_counter()
     algo = {"gcsl": GCSL, "wgcsl": WGCSL}[settings.pop("algo", "gcsl")]
-    model = algo("MultiInputPolicy", make_goal_env(env_id, **env_kwargs), seed=seed, **settings)
-    model.learn(timesteps, callback=callback)
-    wall = round(time.perf_counter() - start, 1)
+    state_dir = state_root / env_id / variant.replace(" ", "_") / f"s{seed}_n{timesteps}"
+    train_resumably(
+        state_dir,
+        timesteps,
+        eval_freq,
+        seed,
+        make_model=lambda: algo("MultiInputPolicy", make_goal_env(env_id, **env_kwargs), seed=seed, **settings),
+        load_model=lambda path: algo.load(path, env=make_goal_env(env_id, **env_kwargs)),
+    )
     rows = []
-    evaluations = (callback.evaluations[key] for key in ("timesteps", "success_rate", "final_distance"))
-    for step, success, distance in zip(*evaluations, strict=True):
+    for step in range(eval_freq, timesteps + 1, eval_freq):
+        path = checkpoint_path(state_dir, step)
+        result = evaluate_model(algo.load(path, device="cpu"), env_id, seed, **env_kwargs)
         rows.append(
             dict(
                 env=env_id,
@@ -120,9 +129,9 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int) ->
                 seed=seed,
                 timesteps=timesteps,
                 eval_timesteps=step,
-                success_rate=success,
-                final_distance=round(distance, 4),
-                wall_seconds=wall,
+                success_rate=result["success_rate"],
+                final_distance=round(result["final_distance"], 4),
+                wall_seconds=round(read_json(path.with_suffix(".json"))["wall_seconds"], 1),
             )
         )
     return rows
@@ -139,6 +148,7 @@ def main() -> None:
         "--variants", nargs="+", default=["greedy (authors' code)"], choices=[*VARIANTS, "figure7"], metavar="VARIANT"
     )
     parser.add_argument("--output", default=str(RESULTS_DIR / "variants.csv"))
+    parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")
     parser.add_argument("--list", action="store_true", help="print the variants and exit")
     args = parser.parse_args()
     if args.list:
@@ -158,7 +168,7 @@ def main() -> None:
         if (args.env, variant, seed, args.timesteps) not in finished
     ]
     with ProcessPoolExecutor(args.jobs) as pool:
-        for rows in pool.map(run, *zip(*jobs, strict=True)) if jobs else []:
+        for rows in pool.map(partial(run, state_root=args.state_dir), *zip(*jobs, strict=True)) if jobs else []:
             write_csv(rows, args.output, FIELDS, append=True)
             print(f"{rows[-1]['variant']} seed {rows[-1]['seed']}: {rows[-1]['success_rate']:.2f}", flush=True)
 

@@ -322,7 +322,9 @@ def make_eval_env(env_id: str, seed: int, **make_kwargs: Any) -> Any:
     return env
 
 
-def evaluate_model(model: Any, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES) -> dict[str, Any]:
+def evaluate_model(
+    model: Any, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES, **make_kwargs: Any
+) -> dict[str, Any]:
     """
     The paper's protocol (greedy episodes; success and distance to the goal at the last step) on :func:`make_eval_env`.
 
@@ -330,11 +332,12 @@ def evaluate_model(model: Any, env_id: str, seed: int, n_eval_episodes: int = EV
     :param env_id: env id
     :param seed: training seed
     :param n_eval_episodes: episodes
+    :param make_kwargs: passed to ``gym.make``
     :return: ``evaluate_goal_policy``'s result
     """
     from sb3_gcsl.common.evaluation import evaluate_goal_policy
 
-    env = make_eval_env(env_id, seed)
+    env = make_eval_env(env_id, seed, **make_kwargs)
     try:
         return evaluate_goal_policy(model, env, n_eval_episodes=n_eval_episodes)
     finally:

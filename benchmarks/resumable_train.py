@@ -33,6 +33,7 @@ import fcntl
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -149,6 +150,76 @@ def save_resume_point(model: BaseAlgorithm, state_dir: Path, elapsed: float) -> 
             path.unlink()
 
 
+def lock_run(state_dir: Path) -> Any:
+    """
+    Hold the lock of a run's state folder for the rest of this process (an earlier process of the same run may outlive
+    its launcher): wait for a process that holds it.
+
+    :param state_dir: the run's state folder (created)
+    :return: the open lock file, to keep referenced
+    """
+    state_dir.mkdir(parents=True, exist_ok=True)
+    lock = open(state_dir / ".lock", "w")  # noqa: SIM115  (held until the process ends)
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        print(f"Another process is training {state_dir}: waiting for it", flush=True)
+        fcntl.flock(lock, fcntl.LOCK_EX)
+    return lock
+
+
+def finish_run(state_dir: Path, final: dict[str, Any]) -> None:
+    """Write ``final.json`` and delete the resume point, which is not needed any more (an off-policy one holds the
+    whole replay buffer)."""
+    write_json(final, state_dir / FINAL_FILE)
+    (state_dir / STATE_FILE).unlink(missing_ok=True)
+    for path in state_dir.glob("resume_*"):
+        path.unlink()
+
+
+def train_resumably(
+    state_dir: Path,
+    budget: int,
+    eval_freq: int,
+    seed: int,
+    make_model: Callable[[], BaseAlgorithm],
+    load_model: Callable[[Path], BaseAlgorithm],
+) -> dict[str, Any]:
+    """
+    Train a model built in this process (rather than by the zoo) to ``budget`` env steps, as resumable as the zoo runs:
+    checkpoints at every multiple of ``eval_freq`` (``checkpoint_path``), a resume point as often, and a rerun after a
+    stop at any point goes on from the last resume point (reseeded with seed + step). A finished run is not trained
+    again.
+
+    :param state_dir: the run's state folder
+    :param budget: env steps of the run
+    :param eval_freq: env steps between checkpoints (and resume points)
+    :param seed: the run's seed
+    :param make_model: builds the model of a new run
+    :param load_model: loads a saved model, with its env, from a path
+    :return: the contents of ``final.json``: ``num_timesteps`` and ``wall_seconds`` (training time over all segments)
+    """
+    lock = lock_run(state_dir)
+    final = read_json(state_dir / FINAL_FILE)
+    if final is None:
+        state = read_json(state_dir / STATE_FILE)
+        elapsed = _Elapsed(state["elapsed_seconds"] if state else 0.0, time.time())
+        if state is None:
+            model = make_model()
+        else:
+            model = load_model(state_dir / state["model"])
+            if "replay_buffer" in state:
+                model.load_replay_buffer(state_dir / state["replay_buffer"], truncate_last_traj=True)
+            model.set_random_seed(seed + model.num_timesteps)
+            print(f"Resuming from step {model.num_timesteps} ({state_dir / state['model']})", flush=True)
+        callbacks = [EvalCheckpoints(state_dir, eval_freq, budget, elapsed), ResumePoints(state_dir, eval_freq, elapsed)]
+        model.learn(budget - model.num_timesteps, callback=callbacks, reset_num_timesteps=model.num_timesteps == 0)
+        final = {"num_timesteps": model.num_timesteps, "wall_seconds": elapsed()}
+        finish_run(state_dir, final)
+    lock.close()
+    return final
+
+
 def install(state_dir: Path, eval_freq: int, resume_freq: int, started_at: float) -> None:
     """
     Wrap ``ExperimentManager.setup_experiment``, ``learn`` and ``save_trained_model`` of rl_zoo3 for this process.
@@ -204,11 +275,7 @@ def install(state_dir: Path, eval_freq: int, resume_freq: int, started_at: float
     def final_save_trained_model(self: ExperimentManager, model: BaseAlgorithm) -> None:
         save_trained_model(self, model)
         final = {"model": f"{self.save_path}/{self.env_name}.zip", "num_timesteps": model.num_timesteps}
-        write_json({**final, "wall_seconds": elapsed()}, state_dir / FINAL_FILE)
-        # The resume point is not needed any more (an off-policy one holds the whole replay buffer)
-        (state_dir / STATE_FILE).unlink(missing_ok=True)
-        for path in state_dir.glob("resume_*"):
-            path.unlink()
+        finish_run(state_dir, {**final, "wall_seconds": elapsed()})
 
     ExperimentManager.setup_experiment = resumed_setup_experiment
     ExperimentManager.learn = resumed_learn
@@ -235,14 +302,7 @@ def main() -> None:
     resume_freq = args.eval_freq if args.resume_freq is None else args.resume_freq
     if args.eval_freq < 1 or resume_freq < 1:
         parser.error("--eval-freq and --resume-freq must be at least 1")
-    args.state_dir.mkdir(parents=True, exist_ok=True)
-    # One process per run at a time (an earlier one may outlive its launcher): the lock goes with the process
-    lock = open(args.state_dir / ".lock", "w")  # noqa: SIM115  (held until the process ends)
-    try:
-        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        print(f"Another process is training {args.state_dir}: waiting for it", flush=True)
-        fcntl.flock(lock, fcntl.LOCK_EX)
+    lock = lock_run(args.state_dir)  # noqa: F841  (held until the process ends)
     if read_json(args.state_dir / FINAL_FILE) is not None:
         print(f"{args.state_dir} holds a finished run ({FINAL_FILE}): nothing to do")
         return

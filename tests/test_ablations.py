@@ -81,3 +81,42 @@ def test_fixed_data_collection_never_acts_with_the_policy(monkeypatch: pytest.Mo
     monkeypatch.setattr(model.policy, "act", act)
     model.learn(400)
     assert model._n_updates > 0  # it still trains on the random data
+
+
+def test_ablation_run_resumes_after_a_stop(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    import resumable_train
+
+    def make_model():
+        return make_model_calls.append(1) or GCSL(
+            "MultiInputPolicy", "PointGoal-v0", learning_starts=50, batch_size=32, policy_kwargs=dict(net_arch=[16]), seed=0
+        )
+
+    def load_model(path):
+        return GCSL.load(path, env=gym.make("PointGoal-v0"))
+
+    make_model_calls: list[int] = []
+    state_dir = tmp_path / "run"
+    # Stop the first segment (as a kill would) once it has passed its first resume point, at step 200
+    original_on_step = resumable_train.EvalCheckpoints._on_step
+
+    def stop_after_the_first_resume_point(self):
+        if self.num_timesteps > 260:
+            raise KeyboardInterrupt
+        return original_on_step(self)
+
+    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", stop_after_the_first_resume_point)
+    with pytest.raises(KeyboardInterrupt):
+        resumable_train.train_resumably(state_dir, 600, 200, 0, make_model, load_model)
+    assert (state_dir / "state.json").is_file() and not (state_dir / "final.json").exists()
+    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", original_on_step)
+
+    final = resumable_train.train_resumably(state_dir, 600, 200, 0, make_model, load_model)
+    assert final["num_timesteps"] == 600 and make_model_calls == [1]  # the second segment resumed, built nothing
+    assert sorted(path.name for path in (state_dir / "checkpoints").glob("*.zip")) == [
+        f"rl_model_{step}_steps.zip" for step in (200, 400, 600)
+    ]
+    assert GCSL.load(resumable_train.checkpoint_path(state_dir, 600)).num_timesteps == 600
+    assert not list(state_dir.glob("resume_*"))  # the resume point is gone once the run is finished
+    # A finished run is not trained again
+    assert resumable_train.train_resumably(state_dir, 600, 200, 0, make_model, load_model) == final
+    assert make_model_calls == [1]
