@@ -12,11 +12,12 @@ Every ``--eval-freq`` env steps the model is evaluated with the paper's protocol
 episodes, the same goals for both learners of a seed), with the clocks stopped: ``train_seconds`` is the wall-clock
 time spent in ``learn`` outside the evaluations (collection and gradient steps), ``train_cpu_seconds`` the process's
 CPU time over the same spans (with one thread, the wall-clock time the run would take on an otherwise idle core: it
-does not grow when other jobs share the machine). A run stops at the first evaluation at or above
-``--target`` or at ``--max-steps``. Rows (one per evaluation) go to ``--output`` (default
-``benchmarks/results/time_to_success.csv``); finished runs are not redone. The printed table gives, per env, the
-median over seeds of each learner's steps, seconds and CPU seconds to the target, and the median over seeds of the
-per-seed ratios GCSL time / TD3 time (a seed where a learner misses the target counts its whole budget, marked ``>``).
+does not grow when other jobs share the machine). A run stops at the first evaluation at or above ``--target`` or at
+its budget: ``--max-steps`` or, if smaller, the ``n_timesteps`` of the learner's file entry. Rows (one per
+evaluation) go to ``--output`` (default ``benchmarks/results/time_to_success.csv``); finished runs are not redone.
+The printed table gives, per env, the median over seeds of each learner's steps, seconds and CPU seconds to the
+target, and the median over seeds of the per-seed ratios GCSL time / TD3 time (a seed where a learner misses the
+target counts its whole budget, marked ``>``).
 
     python benchmarks/time_to_success.py --envs GoalFourRooms-v0 FetchReach-v4 --seeds 3 --eval-freq 1000
 """
@@ -31,7 +32,16 @@ import gymnasium_robotics
 import numpy as np
 import pandas as pd
 import torch as th
-from common import RESULTS_DIR, describe_machine, evaluate_model, median, print_table, write_csv, zoo_model_kwargs
+from common import (
+    RESULTS_DIR,
+    describe_machine,
+    evaluate_model,
+    load_hyperparams,
+    median,
+    print_table,
+    write_csv,
+    zoo_model_kwargs,
+)
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -42,6 +52,7 @@ gym.register_envs(gymnasium_robotics)
 
 FIELDS = ("env", "learner", "seed", "timesteps", "success_rate", "final_distance", "train_seconds", "train_cpu_seconds")
 LEARNERS = ("gcsl", "td3")
+FILES = {"gcsl": "gcsl", "td3": "td3_sb3her"}  # each learner's file in zoo_hyperparams/
 
 
 class TimedEvaluation(BaseCallback):
@@ -102,17 +113,18 @@ def train(env_id: str, learner: str, seed: int, args: argparse.Namespace) -> lis
     :return: one row per evaluation
     """
     env = make_goal_env(env_id)
+    budget = min(args.max_steps, int(load_hyperparams(FILES[learner])[env_id]["n_timesteps"]))
     if learner == "gcsl":
-        kwargs = zoo_model_kwargs("gcsl", env_id)
+        kwargs = zoo_model_kwargs(FILES[learner], env_id)
         kwargs["policy_kwargs"] = {**kwargs.get("policy_kwargs", {}), "horizon_conditioned": True}
         model = GCSL("MultiInputPolicy", env, seed=seed, **kwargs)
     else:
-        kwargs = zoo_model_kwargs("td3_sb3her", env_id, action_dim=env.action_space.shape[0])
+        kwargs = zoo_model_kwargs(FILES[learner], env_id, action_dim=env.action_space.shape[0])
         model = TD3("MultiInputPolicy", env, seed=seed, **kwargs)
     callback = TimedEvaluation(
         env_id, seed, args.eval_freq, args.target, args.eval_episodes, dict(env=env_id, learner=learner, seed=seed)
     )
-    model.learn(args.max_steps, callback=callback)
+    model.learn(budget, callback=callback)
     return callback.rows
 
 
