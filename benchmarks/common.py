@@ -216,7 +216,7 @@ def zoo_model_kwargs(algo: str, env_id: str, timesteps: int | None = None, actio
     from stable_baselines3.common.noise import NormalActionNoise
 
     hyperparams = dict(load_hyperparams(algo).get(env_id, {}))
-    for name in ("n_timesteps", "monitor_kwargs", "env_wrapper", "policy"):
+    for name in ("n_timesteps", "monitor_kwargs", "env_wrapper", "policy", "normalize"):
         hyperparams.pop(name, None)
     for name in ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs"):
         if isinstance(hyperparams.get(name), str):
@@ -229,6 +229,19 @@ def zoo_model_kwargs(algo: str, env_id: str, timesteps: int | None = None, actio
     if timesteps is not None:
         hyperparams.update(warmup_overrides(hyperparams, timesteps))
     return hyperparams
+
+
+def zoo_normalize_kwargs(algo: str, env_id: str) -> dict[str, Any] | None:
+    """
+    :param algo: a file name of ``zoo_hyperparams/`` (as for :func:`zoo_model_kwargs`)
+    :param env_id: the env's entry in the file
+    :return: the ``VecNormalize`` keyword arguments of the entry's ``normalize`` (rl_zoo3's reading of it: ``True``
+        gives ``{}``, a string is evaluated), or None if it normalizes nothing
+    """
+    normalize = load_hyperparams(algo).get(env_id, {}).get("normalize", False)
+    if isinstance(normalize, str):
+        return eval(normalize, {"dict": dict})
+    return {} if normalize else None
 
 
 def zoo_train_command(
@@ -257,8 +270,17 @@ def zoo_train_command(
         ``td3_sb3her`` for TD3 with SB3's HER)
     :return: the command, starting with ``python``
     """
+    import gymnasium as gym
+    import gymnasium_robotics
+
+    import sb3_gcsl.envs  # noqa: F401  (registers the Goal* ids)
+
+    # The Fetch and PointMaze ids exist in the zoo's process once it imports gymnasium_robotics
+    gym.register_envs(gymnasium_robotics)
+    robotics = env_id in gym.registry and str(gym.spec(env_id).entry_point).startswith("gymnasium_robotics")
+    packages = ["sb3_gcsl.envs", "gymnasium_robotics"] if robotics else ["sb3_gcsl.envs"]
     command = [
-        "python", "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", "sb3_gcsl.envs",
+        "python", "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", *packages,
         "-conf", f"zoo_hyperparams/{conf or algo}.yml", "--seed", str(seed), "-n", str(timesteps), *extra,
         "--eval-freq", "-1", "--num-threads", "1", "-f", str(log_folder),
     ]  # fmt: skip
@@ -323,7 +345,12 @@ def make_eval_env(env_id: str, seed: int, **make_kwargs: Any) -> Any:
 
 
 def evaluate_model(
-    model: Any, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES, **make_kwargs: Any
+    model: Any,
+    env_id: str,
+    seed: int,
+    n_eval_episodes: int = EVAL_EPISODES,
+    normalization: Any | None = None,
+    **make_kwargs: Any,
 ) -> dict[str, Any]:
     """
     The paper's protocol (greedy episodes; success and distance to the goal at the last step) on :func:`make_eval_env`.
@@ -332,12 +359,25 @@ def evaluate_model(
     :param env_id: env id
     :param seed: training seed
     :param n_eval_episodes: episodes
+    :param normalization: the ``VecNormalize`` whose observation statistics the model was trained with (default: the
+        model's own, ``get_vec_normalize_env()``, if any)
     :param make_kwargs: passed to ``gym.make``
     :return: ``evaluate_goal_policy``'s result
     """
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
     from sb3_gcsl.common.evaluation import evaluate_goal_policy
+    from sb3_gcsl.envs.wrappers import IsSuccessWrapper
 
     env = make_eval_env(env_id, seed, **make_kwargs)
+    if normalization is None and hasattr(model, "get_vec_normalize_env"):
+        normalization = model.get_vec_normalize_env()
+    if normalization is not None:
+        # The model sees observations normalized with its training statistics (frozen here); the distance comes from
+        # the raw observation (IsSuccessWrapper's info["distance"]), not from the normalized one
+        wrapped = IsSuccessWrapper(env)
+        env = VecNormalize(DummyVecEnv([lambda: wrapped]), training=False, norm_obs=True, norm_reward=False)
+        env.obs_rms = normalization.obs_rms
     try:
         return evaluate_goal_policy(model, env, n_eval_episodes=n_eval_episodes)
     finally:
@@ -384,16 +424,22 @@ def evaluate_checkpoint(
     :return: the model's ``num_timesteps`` and ``evaluate_goal_policy``'s result
     """
     from rl_zoo3.utils import ALGOS
-
-    from sb3_gcsl.common.evaluation import evaluate_goal_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     env = make_eval_env(env_id, seed)
     try:
         # buffer_size=1: evaluation needs no replay buffer (HerReplayBuffer models are loaded with their env)
         model = ALGOS[algo].load(path, env=env, device="cpu", custom_objects={"buffer_size": 1})
-        return model.num_timesteps, evaluate_goal_policy(model, env, n_eval_episodes=n_eval_episodes)
     finally:
         env.close()
+    statistics = vec_normalize_path(path)
+    normalization = VecNormalize.load(str(statistics), DummyVecEnv([lambda: env])) if statistics.is_file() else None
+    return model.num_timesteps, evaluate_model(model, env_id, seed, n_eval_episodes, normalization)
+
+
+def vec_normalize_path(model_path: Path | str) -> Path:
+    """:return: where the ``VecNormalize`` statistics of a saved model (``.zip``) go, beside it"""
+    return Path(model_path).with_suffix(".vecnormalize.pkl")
 
 
 # Scripted and random policies on the raw envs

@@ -44,6 +44,12 @@ file) and ``learning_starts = min(file value, timesteps // 20)`` (GCSL and TD3, 
     python benchmarks/figure3.py --seeds 1 --timesteps 2000 --eval-freq 1000 --log-folder logs/figure3_smoke
     python benchmarks/figure3.py --seeds 3 --timesteps 15000 --eval-freq 2500 --jobs 2
     python benchmarks/figure3.py --seeds 3 --jobs 2
+
+The files' gymnasium-robotics entries (FetchReach-v4, FetchPush-v4, PointMaze_UMaze-v3, PointMaze_Medium-v3) train the
+same way when ``--envs`` names them (the zoo then also imports ``gymnasium_robotics``); their rows go to the same
+``summary.csv`` and stay out of the Figure 3 plot::
+
+    python benchmarks/figure3.py --seeds 1 --algos gcsl td3_sb3her --envs PointMaze_UMaze-v3 FetchPush-v4
 """
 
 import argparse
@@ -98,6 +104,8 @@ METHODS = {
 }
 ALGOS = tuple(METHODS)
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0", "GoalLunarLander-v0")
+# The gymnasium-robotics entries of the files, trained the same way when named in --envs (not part of Figure 3's plot)
+ROBOTICS_ENVS = ("FetchReach-v4", "FetchPush-v4", "PointMaze_UMaze-v3", "PointMaze_Medium-v3")
 SUMMARY_COLUMNS = ("algo", "env", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds")
 # One summary row per evaluation of a run
 ROW_KEY = ("algo", "env", "seed", "budget", "timesteps")
@@ -363,7 +371,7 @@ def main() -> None:
     parser.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every this many env steps")
     parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="greedy episodes per evaluation")
     parser.add_argument("--algos", nargs="+", default=list(ALGOS), choices=ALGOS, help="rows: zoo_hyperparams/ALGO.yml")
-    parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS)
+    parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS + ROBOTICS_ENVS)
     parser.add_argument("--jobs", type=int, default=1, help="runs trained in parallel (one thread each)")
     parser.add_argument("--ray-address", help="run on this Ray cluster ('auto', 'HOST:6379', 'ray://HOST:10001')")
     parser.add_argument("--log-folder", type=Path, default=REPO / "logs" / "figure3", help="zoo logs (git-ignored)")

@@ -37,10 +37,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from common import read_json, write_json
+from common import read_json, vec_normalize_path, write_json
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.vec_env import VecNormalize
 
 STATE_FILE, FINAL_FILE = "state.json", "final.json"
 CHECKPOINT_DIR = "checkpoints"
@@ -91,6 +92,7 @@ class EvalCheckpoints(BaseCallback):
             path = checkpoint_path(self.state_dir, self.num_timesteps)
             path.parent.mkdir(parents=True, exist_ok=True)
             write_json({"wall_seconds": self.elapsed()}, path.with_suffix(".json"))
+            save_vec_normalize(self.model, vec_normalize_path(path))
             tmp = path.with_name(f".{path.stem}.tmp.zip")
             self.model.save(tmp)
             os.replace(tmp, path)
@@ -125,6 +127,21 @@ class ResumePoints(BaseCallback):
         return True
 
 
+def save_vec_normalize(model: BaseAlgorithm, path: Path) -> bool:
+    """
+    Write the observation statistics of a model trained on normalized observations (a zoo entry with ``normalize``)
+    under a temporary name, renamed to ``path``.
+
+    :return: whether the model has any
+    """
+    vec_normalize = model.get_vec_normalize_env()
+    if vec_normalize is not None:
+        tmp = path.with_name(f".{path.name}.tmp")
+        vec_normalize.save(str(tmp))
+        os.replace(tmp, path)
+    return vec_normalize is not None
+
+
 def save_resume_point(model: BaseAlgorithm, state_dir: Path, elapsed: float) -> None:
     """
     Write ``model`` (and its replay buffer) as the run's resume point: both files under temporary names, renamed,
@@ -144,6 +161,8 @@ def save_resume_point(model: BaseAlgorithm, state_dir: Path, elapsed: float) -> 
         tmp = state_dir / f".resume_replay_buffer_{step}_steps.tmp.pkl"
         model.save_replay_buffer(tmp)
         os.replace(tmp, state_dir / files["replay_buffer"])
+    if save_vec_normalize(model, state_dir / f"resume_vecnormalize_{step}_steps.pkl"):
+        files["vec_normalize"] = f"resume_vecnormalize_{step}_steps.pkl"
     write_json({"num_timesteps": step, "elapsed_seconds": elapsed, **files}, state_dir / STATE_FILE)
     for path in state_dir.glob("resume_*"):
         if path.name not in files.values():
@@ -241,9 +260,10 @@ def install(state_dir: Path, eval_freq: int, resume_freq: int, started_at: float
         if result is None or state is None:
             return result
         fresh, saved_hyperparams = result
-        model = ALGOS[self.algo].load(
-            state_dir / state["model"], env=fresh.get_env(), device=self.device, verbose=self.verbose
-        )
+        env = fresh.get_env()
+        if "vec_normalize" in state:  # the zoo wrapped the env in a new VecNormalize: give it the run's statistics
+            env = VecNormalize.load(str(state_dir / state["vec_normalize"]), fresh.get_vec_normalize_env().venv)
+        model = ALGOS[self.algo].load(state_dir / state["model"], env=env, device=self.device, verbose=self.verbose)
         if "replay_buffer" in state:
             model.load_replay_buffer(state_dir / state["replay_buffer"], truncate_last_traj=True)
         model.set_random_seed(self.seed + model.num_timesteps)

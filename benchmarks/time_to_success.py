@@ -41,9 +41,11 @@ from common import (
     print_table,
     write_csv,
     zoo_model_kwargs,
+    zoo_normalize_kwargs,
 )
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from sb3_gcsl import GCSL
 from sb3_gcsl.envs.wrappers import make_goal_env
@@ -120,6 +122,9 @@ def train(env_id: str, learner: str, seed: int, args: argparse.Namespace) -> lis
         model = GCSL("MultiInputPolicy", env, seed=seed, **kwargs)
     else:
         kwargs = zoo_model_kwargs(FILES[learner], env_id, action_dim=env.action_space.shape[0])
+        normalize = zoo_normalize_kwargs(FILES[learner], env_id)
+        if normalize is not None:  # as rl_zoo3 does for an entry with normalize
+            env = VecNormalize(DummyVecEnv([lambda: make_goal_env(env_id)]), **normalize)
         model = TD3("MultiInputPolicy", env, seed=seed, **kwargs)
     callback = TimedEvaluation(
         env_id, seed, args.eval_freq, args.target, args.eval_episodes, dict(env=env_id, learner=learner, seed=seed)

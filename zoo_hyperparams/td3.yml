@@ -30,12 +30,17 @@ GoalPusher-v0:
 GoalLunarLanderContinuous-v0:
   <<: *td3-paper-her
 
-FetchReach-v4:
+# Fetch observations (positions and velocities in different units) need normalizing for TD3, as in rl-zoo3's own
+# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); without it its actor saturates (FetchReach-v4,
+# seed 0: success 0.00 for 20,000 steps, against 1.00 from 2,000 steps with it; docs/RESULTS.md).
+FetchReach-v4: &td3-paper-her-fetch
   <<: *td3-paper-her
   n_timesteps: !!float 2e4
+  gamma: 0.95
+  normalize: "dict(norm_obs=True, norm_reward=False)"
 
 FetchPush-v4:
-  <<: *td3-paper-her
+  <<: *td3-paper-her-fetch
   n_timesteps: !!float 1e6
 
 PointMaze_UMaze-v3: &point-maze
