@@ -79,17 +79,21 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="training seed (evaluation goals)")
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--sampled", action="store_true", help="also evaluate with actions sampled from the policy")
+    parser.add_argument("--labels", nargs="+", help="a name for each model in the table (default: the file names)")
     args = parser.parse_args()
 
     import torch as th
     from rl_zoo3.utils import ALGOS  # with gcsl and wgcsl, added by sb3_gcsl's import hook
 
     th.set_num_threads(1)
+    labels = args.labels or [path.stem for path in args.models]
+    if len(labels) != len(args.models):
+        parser.error(f"--labels needs one name per model ({len(args.models)}), got {len(labels)}")
     rows = []
-    for path in args.models:
+    for path, name in zip(args.models, labels, strict=True):
         model = ALGOS[args.algo].load(path, device="cpu", custom_objects={"buffer_size": 1})
         for deterministic in (True, False) if args.sampled else (True,):
-            label = f"{path.stem} ({model.num_timesteps} steps, {'greedy' if deterministic else 'sampled'})"
+            label = f"{name} ({model.num_timesteps} steps, {'greedy' if deterministic else 'sampled'})"
             rows += table_rows(label, episodes(model, args.seed, args.episodes, deterministic))
     print_table(rows, list(rows[0]))
 
