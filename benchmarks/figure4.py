@@ -153,7 +153,12 @@ def make_model(
         default_buffer, algo = GCSL_BUFFER_SIZE, GCSL
     elif method == "td3":
         kwargs = zoo_model_kwargs("td3", state_task, timesteps, action_dim=env.action_space.shape[0])
-        kwargs["policy_kwargs"] = {**kwargs.get("policy_kwargs", {}), "features_extractor_class": GoalImageExtractor}
+        # The same encoder as GCSL's policy, which leaves out achieved_goal (the observation image itself)
+        kwargs["policy_kwargs"] = {
+            **kwargs.get("policy_kwargs", {}),
+            "features_extractor_class": GoalImageExtractor,
+            "features_extractor_kwargs": {"skip_keys": ("achieved_goal",)},
+        }
         default_buffer, algo = TD3_BUFFER_SIZE, TD3
     else:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")

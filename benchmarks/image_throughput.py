@@ -4,14 +4,15 @@ steps per second of GCSL's image policy and of SB3's TD3 with the same encoder, 
 second of the four image envs.
 
 - **GCSL**: ``GCSL("MultiInputPolicy", env)``, whose features extractor on image observations is
-  ``GoalImageExtractor`` (the paper's 3-layer conv encoder, shared by the observation and goal images) + the
+  ``GoalImageExtractor`` (the paper's 3-layer conv encoder, shared by the observation and goal images; the
+  achieved goal, which is the observation image, left out: ``skip_keys``) + the
   [400, 300] ReLU MLP over 3 bins per action dimension (``zoo_hyperparams/gcsl.yml``'s policy), Adam 5e-4; its replay
   buffer stores each image once (``achieved_goal_key``).
 - **TD3-HER**: SB3's ``TD3`` with ``policy_kwargs=dict(features_extractor_class=GoalImageExtractor, net_arch=[400,
-  300])`` (actor and both critics, each with its own encoder, SB3's default for TD3) and the paper's relabeling
-  (``sb3_gcsl.baselines.PaperHerReplayBuffer``, which computes its rewards itself: the image envs have no
-  ``compute_reward``), lr 1e-3 and gamma 0.98 as ``zoo_hyperparams/td3.yml``. One ``train`` step is a critic update
-  and, every second step (``policy_delay=2``), an actor update with the target networks' Polyak update.
+  300])`` and the same ``skip_keys`` (actor and both critics, each with its own encoder, SB3's default for TD3) and
+  the paper's relabeling (``sb3_gcsl.baselines.PaperHerReplayBuffer``, which computes its rewards itself: the image
+  envs have no ``compute_reward``), lr 1e-3 and gamma 0.98 as ``zoo_hyperparams/td3.yml``. One ``train`` step is a
+  critic update and, every second step (``policy_delay=2``), an actor update with the target networks' Polyak update.
 
 Each model's buffer (``--buffer-size`` transitions: a HER buffer stores six images per transition) is filled with
 ``--fill-episodes`` episodes of uniformly random actions (``learn`` with ``learning_starts`` beyond them), then only
@@ -83,7 +84,12 @@ def make_learners(env_id: str, buffer_size: int, fill_steps: int, seed: int) -> 
         learning_starts=fill_steps + 1,
         gamma=0.98,
         replay_buffer_class=PaperHerReplayBuffer,
-        policy_kwargs=dict(net_arch=NET_ARCH, features_extractor_class=GoalImageExtractor),
+        # Like GCSL's policy, the networks leave out achieved_goal, which is the observation image itself
+        policy_kwargs=dict(
+            net_arch=NET_ARCH,
+            features_extractor_class=GoalImageExtractor,
+            features_extractor_kwargs=dict(skip_keys=("achieved_goal",)),
+        ),
         seed=seed,
         device="cpu",
     )

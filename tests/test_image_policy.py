@@ -7,6 +7,7 @@ from gymnasium import spaces
 from stable_baselines3.common.torch_layers import CombinedExtractor
 from torch import nn
 
+import sb3_gcsl.envs  # noqa: F401  (registers GoalLunarLanderImage-v0)
 import tests.goal_envs  # noqa: F401  (registers PointGoalImage-v0)
 from sb3_gcsl import GCSL, GCSLPolicy
 from sb3_gcsl.common.torch_layers import GoalImageExtractor
@@ -99,3 +100,34 @@ def test_image_model_save_load_predict(tmp_path):
     np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], action)
     for name, value in model.policy.state_dict().items():
         th.testing.assert_close(loaded.policy.state_dict()[name], value)
+
+
+def test_skip_keys_leave_a_key_out_of_the_features():
+    extractor = GoalImageExtractor(image_goal_space(state=spaces.Box(-1, 1, (8,), np.float32)), skip_keys=("achieved_goal",))
+    assert extractor.image_keys == ["desired_goal", "observation"] and extractor.other_keys == ["state"]
+    assert extractor.features_dim == 2 * 2592 + 8
+    obs = {key: th.rand(2, *IMAGE.shape) for key in ("observation", "achieved_goal", "desired_goal")}
+    obs["state"] = th.rand(2, 8)
+    assert extractor(obs).shape == (2, 2 * 2592 + 8)
+    with pytest.raises(ValueError, match="not keys of the observation space"):
+        GoalImageExtractor(image_goal_space(), skip_keys=("goal_image",))
+
+
+def test_image_env_policy_skips_the_achieved_goal_that_is_the_observation(tmp_path):
+    # GoalLunarLanderImage-v0: achieved_goal is the observation image (achieved_goal_key), so it is encoded once
+    model = GCSL("MultiInputPolicy", "GoalLunarLanderImage-v0", buffer_size=500, learning_starts=60, seed=0)
+    assert model.replay_buffer.achieved_goal_key == "observation"
+    extractor = model.policy.features_extractor
+    assert extractor.image_keys == ["desired_goal", "observation"] and extractor.other_keys == ["state"]
+    model.learn(120)
+    model.save(tmp_path / "model")
+    loaded = GCSL.load(tmp_path / "model")
+    assert loaded.policy.features_extractor.image_keys == ["desired_goal", "observation"]
+    # Asked for explicitly, the achieved goal image is encoded as well
+    both = GCSL(
+        "MultiInputPolicy",
+        "GoalLunarLanderImage-v0",
+        buffer_size=500,
+        policy_kwargs=dict(features_extractor_kwargs=dict(skip_keys=())),
+    )
+    assert both.policy.features_extractor.image_keys == ["achieved_goal", "desired_goal", "observation"]

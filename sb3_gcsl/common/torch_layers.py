@@ -1,5 +1,7 @@
 """Features extractors of goal-conditioned policies with image observations and image goals."""
 
+from collections.abc import Sequence
+
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.preprocessing import get_flattened_obs_dim, is_image_space
@@ -42,12 +44,18 @@ class GoalImageExtractor(BaseFeaturesExtractor):
     :param observation_space: the (transposed) ``Dict`` observation space
     :param normalized_image: whether images are already floats in [0, 1] (set by the policy when
         ``normalize_images=False``, as SB3 does for its ``CombinedExtractor``)
+    :param skip_keys: observation keys left out of the features. GCSL skips ``achieved_goal`` when it is the
+        observation image itself (``GCSLReplayBuffer(achieved_goal_key=...)``, the image envs): encoding the same image
+        twice adds nothing and costs a third of the encoder's work
     """
 
-    def __init__(self, observation_space: spaces.Dict, normalized_image: bool = False):
+    def __init__(self, observation_space: spaces.Dict, normalized_image: bool = False, skip_keys: Sequence[str] = ()):
         if not isinstance(observation_space, spaces.Dict):
             raise TypeError(f"GoalImageExtractor needs a Dict observation space, got {type(observation_space).__name__}.")
-        keys = image_keys(observation_space, normalized_image)
+        unknown = sorted(set(skip_keys) - set(observation_space.spaces))
+        if unknown:
+            raise ValueError(f"skip_keys {unknown} are not keys of the observation space ({list(observation_space.spaces)}).")
+        keys = [key for key in image_keys(observation_space, normalized_image) if key not in skip_keys]
         if not keys:
             raise ValueError(
                 f"GoalImageExtractor needs at least one image key (a uint8 Box of shape (C, H, W)); the observation space "
@@ -74,7 +82,7 @@ class GoalImageExtractor(BaseFeaturesExtractor):
                 f"Images of shape {shape} are too small for the encoder (kernels {ENCODER_KERNELS}, strides "
                 f"{ENCODER_STRIDES}): they need at least 17x17 pixels, channels first."
             ) from error
-        other_keys = [key for key in observation_space.spaces if key not in keys]
+        other_keys = [key for key in observation_space.spaces if key not in keys and key not in skip_keys]
         other_dims = {key: get_flattened_obs_dim(observation_space[key]) for key in other_keys}
         super().__init__(observation_space, features_dim=image_dim * len(keys) + sum(other_dims.values()))
         self.encoder = encoder

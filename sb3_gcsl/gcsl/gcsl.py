@@ -18,6 +18,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer
 from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
+from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
 from sb3_gcsl.policies import GCSLPolicy, MultiInputPolicy
 
 SelfGCSL = TypeVar("SelfGCSL", bound="GCSL")
@@ -166,8 +167,29 @@ class GCSL(OffPolicyAlgorithm):
             self.policy_kwargs.setdefault("horizon_conditioned", horizon is not None)
             if self.policy_kwargs["horizon_conditioned"] and self.policy_kwargs.get("max_horizon") is None:
                 self.policy_kwargs["max_horizon"] = horizon
+            self._skip_duplicate_image()
         if _init_setup_model:
             self._setup_model()
+
+    def _skip_duplicate_image(self) -> None:
+        """
+        When the achieved goal is an observation image (the image envs' ``achieved_goal_key``, or
+        ``replay_buffer_kwargs``), the default image encoder leaves ``achieved_goal`` out of the policy's input: it is
+        that same image. Decided at construction and saved in ``policy_kwargs``, so a loaded model keeps its layout.
+        """
+        if "achieved_goal_key" not in self.replay_buffer_kwargs and self.env.has_attr("achieved_goal_key"):
+            self.replay_buffer_kwargs["achieved_goal_key"] = self.env.get_attr("achieved_goal_key", indices=[0])[0]
+        key = self.replay_buffer_kwargs.get("achieved_goal_key")
+        extractor = self.policy_kwargs.get("features_extractor_class")
+        if (
+            key in image_keys(self.observation_space)  # type: ignore[arg-type]
+            and key != "achieved_goal"
+            and (extractor is None or issubclass(extractor, GoalImageExtractor))
+        ):
+            self.policy_kwargs["features_extractor_kwargs"] = {
+                "skip_keys": ("achieved_goal",),
+                **self.policy_kwargs.get("features_extractor_kwargs", {}),
+            }
 
     def _resolve_train_freq(self) -> None:
         """
@@ -197,14 +219,6 @@ class GCSL(OffPolicyAlgorithm):
 
     def _setup_model(self) -> None:
         self._resolve_train_freq()
-        if (
-            self.replay_buffer is None
-            and self.env is not None
-            and "achieved_goal_key" not in self.replay_buffer_kwargs
-            and self.env.has_attr("achieved_goal_key")
-        ):
-            # The env says which observation key is its achieved goal (image envs): store each image once
-            self.replay_buffer_kwargs["achieved_goal_key"] = self.env.get_attr("achieved_goal_key", indices=[0])[0]
         if self.replay_buffer is None:
             # Built here rather than in OffPolicyAlgorithm, whose HerReplayBuffer branch insists on an env:
             # relabeling needs none, and rl_zoo3's enjoy loads models without one.
