@@ -40,25 +40,25 @@ Resumable: every finished run appends its rows to ``--output`` (default ``benchm
 ends, and runs already there (same env, method, seed and budget) are not redone; an interrupted run starts over.
 ``--jobs`` runs at a time (one process and one torch thread each). Plot with ``benchmarks/plot_figure4.py``.
 
-Cost on the 2-core development machine (``benchmarks/image_throughput.py`` at commit 4c879fc, one torch thread,
+Cost on the 2-core development machine (``benchmarks/image_throughput.py`` at commit 3321aa4, one torch thread,
 ``benchmarks/results/image_throughput.csv``, ``docs/benchmarks.md`` section 3). Per unit of the process's CPU time,
 which with one thread is the wall-clock time on an otherwise idle core and hardly grows with the machine's load: a
-gradient step at batch 256 takes 1/0.92 = 1.09 s for GCSL and 1/0.374 = 2.67 s for TD3-HER; an env step 8.5 ms
-(four rooms), 3.4 ms (pushing) or 8.7 ms (Lunar Lander), an action (``predict``) 2.8 ms. Both methods take one
+gradient step at batch 256 takes 1/1.43 = 0.70 s for GCSL and 1/0.498 = 2.01 s for TD3-HER; an env step 10 ms
+(four rooms), 4.4 ms (pushing) or 10.7 ms (Lunar Lander), an action (``predict``) 2.6 ms. Both methods take one
 gradient step per env step after ``learning_starts``, so a run of N steps costs (N - learning_starts) gradient steps,
-N env steps and actions, and N / eval_freq evaluations of 50 x 50 env steps and actions (2,500 x 11.3 ms = 28 s on
-four rooms and Lunar Lander, 16 s on pushing):
+N env steps and actions, and N / eval_freq evaluations of 50 x 50 env steps and actions (2,500 x 13 ms = 33 s on
+four rooms and Lunar Lander, 18 s on pushing):
 
-- N = 1e4 (``learning_starts`` scaled to 500, ``--eval-freq 1000``): GCSL 9,500 x 1.09 s = 10,300 s, plus 1e4 x 11 ms
-  = 110 s of collection and 10 x 28 s = 280 s of evaluation: 3.0 h per run; TD3-HER 9,500 x 2.67 s = 25,400 s + 390 s
-  = 7.2 h. Three envs x two methods: 3 x (3.0 + 7.2) = 31 CPU-hours per seed, 92 for 3 seeds (46 h of wall-clock time
+- N = 1e4 (``learning_starts`` scaled to 500, ``--eval-freq 1000``): GCSL 9,500 x 0.70 s = 6,650 s, plus 1e4 x 13 ms
+  = 130 s of collection and 10 x 33 s = 330 s of evaluation: 2.0 h per run; TD3-HER 9,500 x 2.01 s = 19,100 s + 460 s
+  = 5.4 h. Three envs x two methods: 3 x (2.0 + 5.4) = 22 CPU-hours per seed, 67 for 3 seeds (33 h of wall-clock time
   with ``--jobs 2`` on an otherwise idle 2-core machine; up to 2 x 3.8 GB of TD3 buffer when full).
-- The paper's budgets (2e5, 1e6, 2e5; ``learning_starts`` 1,000, ``--eval-freq 10000``): GCSL 199,000 x 1.09 s =
-  60 h (+ 0.8 h collection and evaluation) = 61 h per navigation or Lunar Lander run, 999,000 x 1.09 s = 302 h (+ 2 h)
-  = 304 h for pushing; TD3-HER 199,000 x 2.67 s = 148 h (+ 0.8 h) = 149 h and 999,000 x 2.67 s = 742 h (+ 2 h) = 744
-  h. Per seed 2 x 61 + 304 + 2 x 149 + 744 = 1,468 CPU-hours, 4,400 for 3 seeds: 92 days with ``--jobs 2`` here.
+- The paper's budgets (2e5, 1e6, 2e5; ``learning_starts`` 1,000, ``--eval-freq 10000``): GCSL 199,000 x 0.70 s =
+  39 h (+ 0.9 h collection and evaluation) = 40 h per navigation or Lunar Lander run, 999,000 x 0.70 s = 194 h (+ 2 h)
+  = 196 h for pushing; TD3-HER 199,000 x 2.01 s = 111 h (+ 0.9 h) = 112 h and 999,000 x 2.01 s = 558 h (+ 2 h) = 560
+  h. Per seed 2 x 40 + 196 + 2 x 112 + 560 = 1,060 CPU-hours, 3,180 for 3 seeds: 66 days with ``--jobs 2`` here.
   Gradient steps are over 99% of it, so what would make Figure 4 affordable is a GPU (not measured here) or a smaller
-  batch (at 64: 0.17 s per step for GCSL, 0.50 s for TD3-HER); it has not been run here.
+  batch (at 64: 0.13 s per step for GCSL, 0.34 s for TD3-HER); it has not been run here.
 
 ``--batch-size`` and ``--net-arch`` shrink the networks' work for smoke tests (they are not part of a run's key in the
 CSV: give such runs their own ``--output``). Smoke test (a few minutes), a short comparison, the paper's budgets, and
