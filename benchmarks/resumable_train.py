@@ -55,17 +55,24 @@ def checkpoint_path(state_dir: Path, timesteps: int) -> Path:
 class _Elapsed:
     """
     Training time of a run over all its segments (processes): that of the earlier segments up to the resume point
-    they left, plus the time since this segment started (zoo start-up included).
+    they left, plus the time since this segment started (zoo start-up included); and the same in CPU time of the
+    process (with one thread: the time on an otherwise idle core).
 
     :param before: seconds of the earlier segments
     :param start: when this segment started (epoch seconds)
+    :param before_cpu: CPU seconds of the earlier segments
     """
 
-    def __init__(self, before: float, start: float) -> None:
+    def __init__(self, before: float, start: float, before_cpu: float = 0.0) -> None:
         self.before, self.start = before, start
+        self.before_cpu, self.start_cpu = before_cpu, time.process_time()
 
     def __call__(self) -> float:
         return self.before + time.time() - self.start
+
+    def cpu(self) -> float:
+        """:return: CPU seconds over all segments"""
+        return self.before_cpu + time.process_time() - self.start_cpu
 
 
 class EvalCheckpoints(BaseCallback):
@@ -91,7 +98,7 @@ class EvalCheckpoints(BaseCallback):
         if self.num_timesteps >= self.next_save and self.num_timesteps <= self.budget:
             path = checkpoint_path(self.state_dir, self.num_timesteps)
             path.parent.mkdir(parents=True, exist_ok=True)
-            write_json({"wall_seconds": self.elapsed()}, path.with_suffix(".json"))
+            write_json({"wall_seconds": self.elapsed(), "cpu_seconds": self.elapsed.cpu()}, path.with_suffix(".json"))
             save_vec_normalize(self.model, vec_normalize_path(path))
             tmp = path.with_name(f".{path.stem}.tmp.zip")
             self.model.save(tmp)
@@ -120,7 +127,7 @@ class ResumePoints(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         if self.num_timesteps >= self.next_save:
-            save_resume_point(self.model, self.state_dir, self.elapsed())
+            save_resume_point(self.model, self.state_dir, self.elapsed)
             self.next_save = (self.num_timesteps // self.resume_freq + 1) * self.resume_freq
 
     def _on_step(self) -> bool:
@@ -142,14 +149,14 @@ def save_vec_normalize(model: BaseAlgorithm, path: Path) -> bool:
     return vec_normalize is not None
 
 
-def save_resume_point(model: BaseAlgorithm, state_dir: Path, elapsed: float) -> None:
+def save_resume_point(model: BaseAlgorithm, state_dir: Path, elapsed: _Elapsed) -> None:
     """
     Write ``model`` (and its replay buffer) as the run's resume point: both files under temporary names, renamed,
     then ``state.json``; the files of the previous resume point are deleted last.
 
     :param model: the model being trained
     :param state_dir: the run's state folder
-    :param elapsed: the run's training time so far (seconds)
+    :param elapsed: the run's training time so far
     """
     step = model.num_timesteps
     files = {"model": f"resume_{step}_steps.zip"}
@@ -163,7 +170,8 @@ def save_resume_point(model: BaseAlgorithm, state_dir: Path, elapsed: float) -> 
         os.replace(tmp, state_dir / files["replay_buffer"])
     if save_vec_normalize(model, state_dir / f"resume_vecnormalize_{step}_steps.pkl"):
         files["vec_normalize"] = f"resume_vecnormalize_{step}_steps.pkl"
-    write_json({"num_timesteps": step, "elapsed_seconds": elapsed, **files}, state_dir / STATE_FILE)
+    times = {"elapsed_seconds": elapsed(), "cpu_seconds": elapsed.cpu()}
+    write_json({"num_timesteps": step, **times, **files}, state_dir / STATE_FILE)
     for path in state_dir.glob("resume_*"):
         if path.name not in files.values():
             path.unlink()
@@ -206,9 +214,9 @@ def train_resumably(
 ) -> dict[str, Any]:
     """
     Train a model built in this process (rather than by the zoo) to ``budget`` env steps, as resumable as the zoo runs:
-    checkpoints at every multiple of ``eval_freq`` (``checkpoint_path``), a resume point as often, and a rerun after a
-    stop at any point goes on from the last resume point (reseeded with seed + step). A finished run is not trained
-    again.
+    checkpoints at every multiple of ``eval_freq`` and at the end (``checkpoint_path``, with the training time to them,
+    wall-clock and CPU, in a ``.json`` beside), a resume point as often, and a rerun after a stop at any point goes on
+    from the last resume point (reseeded with seed + step). A finished run is not trained again.
 
     :param state_dir: the run's state folder
     :param budget: env steps of the run
@@ -216,13 +224,16 @@ def train_resumably(
     :param seed: the run's seed
     :param make_model: builds the model of a new run
     :param load_model: loads a saved model, with its env, from a path
-    :return: the contents of ``final.json``: ``num_timesteps`` and ``wall_seconds`` (training time over all segments)
+    :return: the contents of ``final.json``: ``num_timesteps``, ``wall_seconds`` and ``cpu_seconds`` (training time
+        over all segments)
     """
     lock = lock_run(state_dir)
     final = read_json(state_dir / FINAL_FILE)
     if final is None:
         state = read_json(state_dir / STATE_FILE)
-        elapsed = _Elapsed(state["elapsed_seconds"] if state else 0.0, time.time())
+        elapsed = _Elapsed(
+            state["elapsed_seconds"] if state else 0.0, time.time(), state.get("cpu_seconds", 0.0) if state else 0.0
+        )
         if state is None:
             model = make_model()
         else:
@@ -233,7 +244,10 @@ def train_resumably(
             print(f"Resuming from step {model.num_timesteps} ({state_dir / state['model']})", flush=True)
         callbacks = [EvalCheckpoints(state_dir, eval_freq, budget, elapsed), ResumePoints(state_dir, eval_freq, elapsed)]
         model.learn(budget - model.num_timesteps, callback=callbacks, reset_num_timesteps=model.num_timesteps == 0)
-        final = {"num_timesteps": model.num_timesteps, "wall_seconds": elapsed()}
+        if not checkpoint_path(state_dir, model.num_timesteps).is_file():  # a budget that is not a multiple of eval_freq
+            callbacks[0].next_save = model.num_timesteps
+            callbacks[0].on_step()
+        final = {"num_timesteps": model.num_timesteps, "wall_seconds": elapsed(), "cpu_seconds": elapsed.cpu()}
         finish_run(state_dir, final)
     lock.close()
     return final
@@ -253,7 +267,7 @@ def install(state_dir: Path, eval_freq: int, resume_freq: int, started_at: float
 
     setup_experiment, save_trained_model = ExperimentManager.setup_experiment, ExperimentManager.save_trained_model
     state = read_json(state_dir / STATE_FILE)
-    elapsed = _Elapsed(state["elapsed_seconds"] if state else 0.0, started_at)
+    elapsed = _Elapsed(state["elapsed_seconds"] if state else 0.0, started_at, state.get("cpu_seconds", 0.0) if state else 0.0)
 
     def resumed_setup_experiment(self: ExperimentManager) -> tuple[BaseAlgorithm, dict[str, Any]] | None:
         result = setup_experiment(self)
