@@ -24,20 +24,22 @@ Replay buffers: ``gcsl.yml``'s and ``td3.yml``'s 1e6 transitions do not fit in m
 i.e. every step of a 2e5 run), TD3 ``--td3-buffer-size`` (default 30,000: HER buffers store six images per transition,
 127 kB, 3.8 GB when full; the last 600 episodes). Both are capped at the run's budget.
 
-Evaluation: every ``--eval-freq`` env steps (default 10,000, as the paper's curves), and at the end when the budget is
-not a multiple of it, with the paper's protocol (``common.evaluate_model``: ``--eval-episodes`` greedy episodes,
-default 50, success and distance at the last step, the same goals for both methods and every checkpoint of a seed),
-with the clocks stopped: ``train_seconds`` (wall-clock) and ``train_cpu_seconds`` (CPU time of the process; with one
-thread, the wall-clock time on an otherwise idle core) are the time in ``learn`` up to the checkpoint, evaluations
-excluded.
+Evaluation: a checkpoint every ``--eval-freq`` env steps (default 10,000, as the paper's curves) and at the end when
+the budget is not a multiple of it, each evaluated after the run with the paper's protocol (``common.evaluate_model``:
+``--eval-episodes`` greedy episodes, default 50, success and distance at the last step, the same goals for both methods
+and every checkpoint of a seed): ``train_seconds`` (wall-clock) and ``train_cpu_seconds`` (CPU time of the process;
+with one thread, the wall-clock time on an otherwise idle core) are the training time up to the checkpoint.
 
 Budgets: the paper's are 2e5 env steps for navigation and Lunar Lander and 1e6 for pushing, the default (each env's
 ``n_timesteps`` in ``gcsl.yml``). ``--timesteps N`` runs every env for N steps, and scales the warm-up settings as
 ``figure3.py`` does (``common.warmup_overrides``: ``random_exploration_steps <= N // 10``, ``learning_starts <= N //
 20``), with ``learning_starts`` at least one episode (50 steps: a HER buffer cannot sample before an episode ends).
 
-Resumable: every finished run appends its rows to ``--output`` (default ``benchmarks/results/figure4.csv``) as soon as it
-ends, and runs already there (same env, method, seed and budget) are not redone; an interrupted run starts over.
+Resumable: a run trains through ``resumable_train.train_resumably`` in ``--state-dir`` (default ``logs/figure4``,
+git-ignored), so a stopped command goes on from its last resume point (every ``--eval-freq`` steps; a TD3 resume point
+holds its whole replay buffer); every finished run appends its rows to ``--output`` (default
+``benchmarks/results/figure4.csv``) as soon as it ends, and runs already there (same env, method, seed and budget) are
+not redone.
 ``--jobs`` runs at a time (one process and one torch thread each). Plot with ``benchmarks/plot_figure4.py``.
 
 Cost on the 2-core development machine (``benchmarks/image_throughput.py`` at commit 3321aa4, one torch thread,
@@ -73,21 +75,23 @@ the plot::
 
 import argparse
 import os
-import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
 from common import (
     EVAL_EPISODES,
+    REPO,
     RESULTS_DIR,
     describe_machine,
     evaluate_model,
     load_hyperparams,
     mean_std,
+    read_json,
     write_csv,
     zoo_model_kwargs,
 )
+from resumable_train import checkpoint_path, train_resumably
 
 # Image env -> the state task whose hyperparameter file entries (and budget) it uses
 STATE_TASKS = {
@@ -105,6 +109,7 @@ HORIZON = 50
 GCSL_BUFFER_SIZE = 200_000
 TD3_BUFFER_SIZE = 30_000
 NET_ARCH = [400, 300]
+STATE_ROOT = REPO / "logs" / "figure4"
 FIELDS = (
     "env", "method", "seed", "timesteps", "eval_timesteps", "success_rate", "final_distance", "train_seconds",
     "train_cpu_seconds",
@@ -182,9 +187,11 @@ def run(
     buffer_size: int | None = None,
     net_arch: list[int] | None = None,
     batch_size: int | None = None,
+    state_root: Path = STATE_ROOT,
 ) -> list[dict[str, Any]]:
     """
-    Train one method on one image env and seed, evaluating every ``eval_freq`` env steps and at the end.
+    Train one method on one image env and seed, resumably (``resumable_train.train_resumably``: a checkpoint every
+    ``eval_freq`` env steps and at the end), then evaluate each checkpoint.
 
     :param env_id: an image env id
     :param method: ``gcsl`` or ``td3``
@@ -195,57 +202,47 @@ def run(
     :param buffer_size: see :func:`make_model`
     :param net_arch: see :func:`make_model`
     :param batch_size: see :func:`make_model`
+    :param state_root: folder of the runs' checkpoints and resume points
     :return: one row per evaluation, with the columns ``FIELDS``
     """
     import torch as th
-    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3 import TD3
+
+    from sb3_gcsl import GCSL
+    from sb3_gcsl.envs.wrappers import make_goal_env
 
     th.set_num_threads(1)
-    model = make_model(env_id, method, seed, timesteps, buffer_size, net_arch, batch_size)
-    labels = dict(env=env_id, method=method, seed=seed, timesteps=timesteps)
-    rows: list[dict[str, Any]] = []
-
-    class Checkpoints(BaseCallback):
-        """Evaluate every ``eval_freq`` env steps with the training clocks stopped."""
-
-        def __init__(self) -> None:
-            super().__init__()
-            self.seconds = self.cpu_seconds = 0.0
-            self.resumed = self.resumed_cpu = 0.0
-
-        def _on_training_start(self) -> None:
-            self.resumed, self.resumed_cpu = time.perf_counter(), time.process_time()
-
-        def _on_training_end(self) -> None:
-            self.seconds += time.perf_counter() - self.resumed
-            self.cpu_seconds += time.process_time() - self.resumed_cpu
-
-        def evaluate(self) -> None:
-            result = evaluate_model(model, env_id, seed, eval_episodes)
-            rows.append(
-                {
-                    **labels,
-                    "eval_timesteps": model.num_timesteps,
-                    "success_rate": result["success_rate"],
-                    "final_distance": round(result["final_distance"], 4),
-                    "train_seconds": round(self.seconds, 1),
-                    "train_cpu_seconds": round(self.cpu_seconds, 1),
-                }
-            )
-            print(env_id, method, seed, model.num_timesteps, f"success {result['success_rate']:.2f}", flush=True)
-
-        def _on_step(self) -> bool:
-            if self.num_timesteps % eval_freq == 0:
-                self._on_training_end()
-                self.evaluate()
-                self._on_training_start()
-            return True
-
-    checkpoints = Checkpoints()
-    model.learn(timesteps, callback=checkpoints)
-    if timesteps % eval_freq:
-        checkpoints.evaluate()
-    model.env.close()
+    algo = {"gcsl": GCSL, "td3": TD3}[method]
+    state_dir = state_root / f"{method}_{env_id}_seed{seed}_n{timesteps}"
+    train_resumably(
+        state_dir,
+        timesteps,
+        eval_freq,
+        seed,
+        make_model=lambda: make_model(env_id, method, seed, timesteps, buffer_size, net_arch, batch_size),
+        load_model=lambda path: algo.load(path, env=make_goal_env(env_id), device="cpu"),
+    )
+    rows = []
+    for step in sorted({*range(eval_freq, timesteps + 1, eval_freq), timesteps}):
+        path = checkpoint_path(state_dir, step)
+        # buffer_size=1: evaluation needs no replay buffer (a HER buffer is built with the env)
+        model = algo.load(path, env=make_goal_env(env_id), device="cpu", custom_objects={"buffer_size": 1})
+        result = evaluate_model(model, env_id, seed, eval_episodes)
+        times = read_json(path.with_suffix(".json"))
+        rows.append(
+            {
+                "env": env_id,
+                "method": method,
+                "seed": seed,
+                "timesteps": timesteps,
+                "eval_timesteps": step,
+                "success_rate": result["success_rate"],
+                "final_distance": round(result["final_distance"], 4),
+                "train_seconds": round(times["wall_seconds"], 1),
+                "train_cpu_seconds": round(times["cpu_seconds"], 1),
+            }
+        )
+        print(env_id, method, seed, step, f"success {result['success_rate']:.2f}", flush=True)
     return rows
 
 
@@ -263,6 +260,7 @@ def main() -> None:
     parser.add_argument("--net-arch", nargs="+", type=int, help="hidden layers (default 400 300; smaller for smoke tests)")
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure4.csv")
+    parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")
     args = parser.parse_args()
     # MuJoCo renders offscreen without a display; set before any process imports mujoco (the workers inherit it)
     os.environ.setdefault("MUJOCO_GL", "egl")
@@ -283,7 +281,16 @@ def main() -> None:
     print(f"Figure 4 on {describe_machine()}: {len(jobs)} runs to do, {len(finished)} finished in {args.output}", flush=True)
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         futures = [
-            pool.submit(run, *job, args.eval_freq, args.eval_episodes, buffer_sizes[job[1]], args.net_arch, args.batch_size)
+            pool.submit(
+                run,
+                *job,
+                args.eval_freq,
+                args.eval_episodes,
+                buffer_sizes[job[1]],
+                args.net_arch,
+                args.batch_size,
+                args.state_dir,
+            )
             for job in jobs
         ]
         for future in as_completed(futures):

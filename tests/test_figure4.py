@@ -37,8 +37,10 @@ def test_models_share_the_paper_encoder():
 
 
 @pytest.mark.parametrize("method", figure4.METHODS)
-def test_run_returns_one_row_per_evaluation(method):
-    rows = figure4.run(ENV_ID, method, seed=0, timesteps=70, eval_freq=35, eval_episodes=1, net_arch=[8], batch_size=4)
+def test_run_returns_one_row_per_evaluation(method, tmp_path):
+    rows = figure4.run(
+        ENV_ID, method, seed=0, timesteps=70, eval_freq=35, eval_episodes=1, net_arch=[8], batch_size=4, state_root=tmp_path
+    )
     assert [tuple(row) for row in rows] == [figure4.FIELDS] * 2
     assert [row["eval_timesteps"] for row in rows] == [35, 70]
     assert {(row["env"], row["method"], row["seed"], row["timesteps"]) for row in rows} == {(ENV_ID, method, 0, 70)}
