@@ -4,7 +4,11 @@
 #
 # GCSL's paper settings (gcsl.yml) plus WGCSL's weights with the defaults of the WGCSL authors' code: gamma = 1 - 1/T
 # (0.98 for these 50-step episodes), the discounted relabeling weight gamma^h, clip(exp(A), 0, 10), the best-advantage
-# filter (percentile step 0.15 up to 80, weight 0.05 below it). Not yet measured against gcsl.yml: see docs/RESULTS.md.
+# filter (percentile step 0.15 up to 80, weight 0.05 below it). The policy's horizon input is the library default
+# (time-varying where the env has a time limit). Measured against GCSL with the time-invariant policy, seed 0
+# (docs/RESULTS.md, "WGCSL's weights against plain GCSL"): better on FetchReach-v4 (1.00 against 0.58 at 2e4 steps) and
+# GoalFourRooms-v0 (0.76 against 0.66 at 4e4), worse on GoalPusher-v0 (0.30 against 0.66) and
+# GoalLunarLanderContinuous-v0 (0.06 against 0.48), so it is an option, not a default.
 
 GoalFourRooms-v0: &wgcsl-paper
   n_timesteps: !!float 2e5
