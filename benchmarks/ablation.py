@@ -22,12 +22,20 @@ the last evaluation.
 """
 
 import argparse
-import os
-from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 from pathlib import Path
 
-from common import REPO, RESULTS_DIR, evaluate_model, mean_std, read_json, write_csv, zoo_model_kwargs
+from common import (
+    REPO,
+    RESULTS_DIR,
+    evaluate_model,
+    finished_runs,
+    mean_std,
+    read_json,
+    run_as_completed,
+    write_csv,
+    zoo_model_kwargs,
+)
 from resumable_train import checkpoint_path, train_resumably
 
 STATE_ROOT = REPO / "logs" / "ablation"
@@ -159,18 +167,16 @@ def main() -> None:
     import pandas as pd
 
     variants = [name for variant in args.variants for name in (FIGURE7_VARIANTS if variant == "figure7" else [variant])]
-    done = pd.read_csv(args.output) if os.path.exists(args.output) else pd.DataFrame(columns=FIELDS)
-    finished = set(zip(done["env"], done["variant"], done["seed"], done["timesteps"], strict=True))
+    finished = finished_runs(args.output, ("env", "variant", "seed", "timesteps"))
     jobs = [
         (args.env, variant, seed, args.timesteps, args.eval_freq)
         for seed in range(args.seeds)
         for variant in variants
         if (args.env, variant, seed, args.timesteps) not in finished
     ]
-    with ProcessPoolExecutor(args.jobs) as pool:
-        for rows in pool.map(partial(run, state_root=args.state_dir), *zip(*jobs, strict=True)) if jobs else []:
-            write_csv(rows, args.output, FIELDS, append=True)
-            print(f"{rows[-1]['variant']} seed {rows[-1]['seed']}: {rows[-1]['success_rate']:.2f}", flush=True)
+    for rows in run_as_completed(partial(run, state_root=args.state_dir), jobs, args.jobs):
+        write_csv(rows, args.output, FIELDS, append=True)
+        print(f"{rows[-1]['variant']} seed {rows[-1]['seed']}: {rows[-1]['success_rate']:.2f}", flush=True)
 
     results = pd.read_csv(args.output)
     results = results[(results["env"] == args.env) & (results["timesteps"] == args.timesteps)]

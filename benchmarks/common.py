@@ -12,7 +12,8 @@ import platform
 import subprocess
 import sys
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -136,6 +137,40 @@ def write_csv(
             writer.writeheader()
         writer.writerows(rows)
     return path
+
+
+def finished_runs(path: Path | str, key_columns: Sequence[str]) -> set[tuple[Any, ...]]:
+    """
+    The runs a results CSV already holds, for scripts that append each finished run's rows and skip those runs when
+    rerun.
+
+    :param path: the CSV file (none yet: no runs)
+    :param key_columns: the columns that identify a run
+    :return: the values of ``key_columns`` of every row, as tuples (numbers as pandas reads them)
+    """
+    import pandas as pd
+
+    if not Path(path).is_file():
+        return set()
+    done = pd.read_csv(path)
+    return set(zip(*(done[column] for column in key_columns), strict=True))
+
+
+def run_as_completed(function: Callable[..., Any], jobs: Sequence[tuple], n_workers: int) -> Iterator[Any]:
+    """
+    Run ``function(*job)`` for every job in a pool of processes.
+
+    :param function: a picklable function
+    :param jobs: the argument tuples
+    :param n_workers: processes at a time
+    :return: the results, each as soon as its job finishes (not in the order of ``jobs``), so that a caller that
+        saves them loses at most the jobs still running when it is stopped
+    """
+    if not jobs:
+        return
+    with ProcessPoolExecutor(max_workers=n_workers) as pool:
+        for future in as_completed([pool.submit(function, *job) for job in jobs]):
+            yield future.result()
 
 
 def write_json(data: Any, path: Path | str) -> Path:

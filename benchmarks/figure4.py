@@ -75,7 +75,6 @@ the plot::
 
 import argparse
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -85,9 +84,11 @@ from common import (
     RESULTS_DIR,
     describe_machine,
     evaluate_model,
+    finished_runs,
     load_hyperparams,
     mean_std,
     read_json,
+    run_as_completed,
     write_csv,
     zoo_model_kwargs,
 )
@@ -267,8 +268,7 @@ def main() -> None:
 
     import pandas as pd
 
-    done = pd.read_csv(args.output) if args.output.is_file() else pd.DataFrame(columns=FIELDS)
-    finished = set(zip(done["env"], done["method"], done["seed"], done["timesteps"], strict=True))
+    finished = finished_runs(args.output, ("env", "method", "seed", "timesteps"))
     buffer_sizes = {"gcsl": args.gcsl_buffer_size, "td3": args.td3_buffer_size}
     jobs = [
         (env_id, method, seed, args.timesteps or paper_budget(env_id))
@@ -279,25 +279,12 @@ def main() -> None:
     ]
     jobs = [job for job in jobs if job not in finished]
     print(f"Figure 4 on {describe_machine()}: {len(jobs)} runs to do, {len(finished)} finished in {args.output}", flush=True)
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [
-            pool.submit(
-                run,
-                *job,
-                args.eval_freq,
-                args.eval_episodes,
-                buffer_sizes[job[1]],
-                args.net_arch,
-                args.batch_size,
-                args.state_dir,
-            )
-            for job in jobs
-        ]
-        for future in as_completed(futures):
-            rows = future.result()
-            write_csv(rows, args.output, FIELDS, append=True)
-            last = rows[-1]
-            print(f"{last['env']} {last['method']} seed {last['seed']}: {last['success_rate']:.2f} (done)", flush=True)
+    settings = (args.eval_freq, args.eval_episodes)
+    jobs = [(*job, *settings, buffer_sizes[job[1]], args.net_arch, args.batch_size, args.state_dir) for job in jobs]
+    for rows in run_as_completed(run, jobs, args.jobs):
+        write_csv(rows, args.output, FIELDS, append=True)
+        last = rows[-1]
+        print(f"{last['env']} {last['method']} seed {last['seed']}: {last['success_rate']:.2f} (done)", flush=True)
 
     results = pd.read_csv(args.output)
     results = results[results["env"].isin(args.envs) & results["seed"].isin(args.seeds)]

@@ -23,7 +23,9 @@ per seed. The rows (``--methods``):
 Every run is evaluated at step 0 (after the initialisation) and every ``--eval-freq`` env steps with the paper's
 protocol (``common.evaluate_model``: 50 greedy episodes, the same goals for every method and checkpoint of a seed); the
 expert is evaluated on the same goals once per seed (``method = expert``). Results: one row per method, seed and
-checkpoint in ``--output`` (default ``benchmarks/results/figure6.csv``); plot with ``benchmarks/plot_figure6.py``.
+checkpoint in ``--output`` (default ``benchmarks/results/figure6.csv``), written as each run finishes; rerunning the
+command skips the runs already there (same method, seed and ``--timesteps``), so a stopped command loses only the runs
+in progress (use another ``--output`` to redo runs with other settings). Plot with ``benchmarks/plot_figure6.py``.
 Small budgets scale the warm-up settings as in ``figure3.py`` (``common.warmup_overrides``).
 
 Smoke test (about a minute) and the paper's comparison at 1e5 steps::
@@ -35,7 +37,6 @@ Smoke test (about a minute) and the paper's comparison at 1e5 steps::
 
 import argparse
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -45,14 +46,16 @@ from common import (
     describe_machine,
     evaluate_model,
     evaluation_row,
+    finished_runs,
     print_table,
+    run_as_completed,
     write_csv,
     zoo_model_kwargs,
 )
 
 ENV_ID = "GoalPusher-v0"
 METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos")
-COLUMNS = ("method", "seed", "timesteps", "success_rate", "final_distance", "wall_seconds")
+COLUMNS = ("method", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds")
 # Demonstrations and uniform trajectories of seed S use seeds disjoint from training (S) and evaluation (1000 + S)
 DEMO_SEED_OFFSET = 2000
 RANDOM_SEED_OFFSET = 3000
@@ -82,7 +85,7 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
     rows: list[dict[str, Any]] = []
 
     def evaluate(model: Any, timesteps: int) -> None:
-        row = dict(method=method, seed=seed, timesteps=timesteps)
+        row = dict(method=method, seed=seed, budget=args.timesteps, timesteps=timesteps)
         rows.append(evaluation_row(row, model, ENV_ID, seed, args.eval_episodes, start))
 
     class Checkpoints(BaseCallback):
@@ -183,8 +186,8 @@ def expert_rows(seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
     from sb3_gcsl.envs.scripted import PusherScriptedPolicy
 
     result = evaluate_model(PusherScriptedPolicy(), ENV_ID, seed, args.eval_episodes)
-    return [{"method": "expert", "seed": seed, "timesteps": 0, "success_rate": result["success_rate"],
-             "final_distance": result["final_distance"], "wall_seconds": 0.0}]  # fmt: skip
+    row = dict(method="expert", seed=seed, budget=args.timesteps, timesteps=0, wall_seconds=0.0)
+    return [{**row, "success_rate": result["success_rate"], "final_distance": result["final_distance"]}]
 
 
 def main() -> None:
@@ -200,14 +203,25 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure6.csv")
     args = parser.parse_args()
 
-    print(f"Figure 6 on {describe_machine()}: {args.timesteps} steps, {args.demos} demonstrations, seeds {args.seeds}")
-    rows = [row for seed in args.seeds for row in expert_rows(seed, args)]
-    runs = [(method, seed) for seed in args.seeds for method in args.methods]
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        for run_rows in pool.map(run, *zip(*runs, strict=True), [args] * len(runs)):
-            rows.extend(run_rows)
-    write_csv(rows, args.output, COLUMNS)
-    print_table([row for row in rows if row["timesteps"] in (0, max(r["timesteps"] for r in rows))], COLUMNS)
+    finished = finished_runs(args.output, ("method", "seed", "budget"))
+    runs = [(method, seed) for seed in args.seeds for method in args.methods if (method, seed, args.timesteps) not in finished]
+    experts = [seed for seed in args.seeds if ("expert", seed, args.timesteps) not in finished]
+    print(
+        f"Figure 6 on {describe_machine()}: {args.timesteps} steps, {args.demos} demonstrations, seeds {args.seeds}, "
+        f"{len(runs)} runs to do",
+        flush=True,
+    )
+    for seed in experts:
+        write_csv(expert_rows(seed, args), args.output, COLUMNS, append=True)
+    for run_rows in run_as_completed(run, [(*key, args) for key in runs], args.jobs):
+        write_csv(run_rows, args.output, COLUMNS, append=True)
+        print(f"{run_rows[-1]['method']} seed {run_rows[-1]['seed']}: {run_rows[-1]['success_rate']:.2f}", flush=True)
+
+    import pandas as pd
+
+    results = pd.read_csv(args.output)
+    results = results[(results["budget"] == args.timesteps) & results["seed"].isin(args.seeds)]
+    print_table(results[results["timesteps"].isin([0, args.timesteps])].to_dict("records"), COLUMNS)
     print(f"Wrote {args.output}")
 
 

@@ -12,8 +12,10 @@ and trained with ``train_offline(--gradient-steps)``. The online baseline (``dat
 by ``learn`` for ``--gradient-steps`` env steps (one gradient step per env step: the same number of updates; the
 warm-up settings scaled to the budget as in ``figure3.py``). Both are evaluated every ``--eval-freq`` steps and at the
 end with the paper's protocol (``common.evaluate_model``: 50 greedy episodes, the same goals for every run of a seed).
-Rows go to ``--output`` (default ``benchmarks/results/offline.csv``) and the last evaluation of each run is printed as
-a table (mean +- std over seeds).
+Rows go to ``--output`` (default ``benchmarks/results/offline.csv``) as each run finishes, and the last evaluation of
+each run is printed as a table (mean +- std over seeds). Rerunning the command skips the runs already in the CSV
+(same env, data, episodes, seed and ``--gradient-steps``), so a stopped command loses only the runs in progress; use
+another ``--output`` to redo runs with other settings (``--noise``, ``--eval-episodes``).
 
 Smoke test (a minute or two) and the issue's table::
 
@@ -24,7 +26,6 @@ Smoke test (a minute or two) and the issue's table::
 
 import argparse
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -33,16 +34,18 @@ from common import (
     RESULTS_DIR,
     describe_machine,
     evaluation_row,
+    finished_runs,
     make_eval_env,
     mean_std,
     print_table,
+    run_as_completed,
     write_csv,
     zoo_model_kwargs,
 )
 
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "FetchReach-v4")
 KINDS = ("expert", "noisy-expert", "random")
-COLUMNS = ("env", "data", "episodes", "seed", "steps", "success_rate", "final_distance", "wall_seconds")
+COLUMNS = ("env", "data", "episodes", "seed", "budget", "steps", "success_rate", "final_distance", "wall_seconds")
 DATA_SEED_OFFSET = 4000
 
 
@@ -70,7 +73,7 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
     rows: list[dict[str, Any]] = []
 
     def evaluate(model: Any, steps: int) -> None:
-        row = dict(env=env_id, data=data, episodes=n_episodes, seed=seed, steps=steps)
+        row = dict(env=env_id, data=data, episodes=n_episodes, seed=seed, budget=args.gradient_steps, steps=steps)
         rows.append(evaluation_row(row, model, env_id, seed, args.eval_episodes, start))
 
     class Checkpoints(BaseCallback):
@@ -121,8 +124,7 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "offline.csv")
     args = parser.parse_args()
 
-    print(f"Offline GCSL on {describe_machine()}: {args.gradient_steps} steps, seeds {args.seeds}")
-    runs = [
+    planned = [
         (env_id, kind, n_episodes, seed)
         for env_id in args.envs
         for seed in args.seeds
@@ -131,20 +133,31 @@ def main() -> None:
             *([] if args.no_online else [("online", 0)]),
         ]
     ]
-    rows: list[dict[str, Any]] = []
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        for run_rows in pool.map(run, *zip(*runs, strict=True), [args] * len(runs)):
-            rows.extend(run_rows)
-    write_csv(rows, args.output, COLUMNS)
+    finished = finished_runs(args.output, ("env", "data", "episodes", "seed", "budget"))
+    runs = [key for key in planned if (*key, args.gradient_steps) not in finished]
+    print(
+        f"Offline GCSL on {describe_machine()}: {args.gradient_steps} steps, seeds {args.seeds}, "
+        f"{len(runs)} runs to do, {len(planned) - len(runs)} already in {args.output}",
+        flush=True,
+    )
+    for run_rows in run_as_completed(run, [(*key, args) for key in runs], args.jobs):
+        write_csv(run_rows, args.output, COLUMNS, append=True)
+        last = run_rows[-1]
+        print(f"{last['env']} {last['data']} {last['episodes']} seed {last['seed']}: {last['success_rate']:.2f}", flush=True)
 
+    import pandas as pd
+
+    results = pd.read_csv(args.output)
+    results = results[(results["budget"] == args.gradient_steps) & (results["steps"] == args.gradient_steps)]
     table = []
-    for env_id, kind, n_episodes in dict.fromkeys((env_id, kind, n) for env_id, kind, n, _ in runs):
-        last = [row for row in rows if (row["env"], row["data"], row["episodes"]) == (env_id, kind, n_episodes)]
-        last = [row for row in last if row["steps"] == max(r["steps"] for r in last)]
-        success, distance = ([row[key] for row in last] for key in ("success_rate", "final_distance"))
+    for env_id, kind, n_episodes in dict.fromkeys(key[:3] for key in planned):
+        last = results[(results["env"] == env_id) & (results["data"] == kind) & (results["episodes"] == n_episodes)]
+        last = last[last["seed"].isin(args.seeds)]
+        if last.empty:
+            continue
         table.append(
-            {"env": env_id, "data": kind, "episodes": n_episodes or "-", "seeds": len(last), "steps": last[0]["steps"],
-             "success rate": mean_std(success), "final distance": mean_std(distance, 3)}
+            {"env": env_id, "data": kind, "episodes": n_episodes or "-", "seeds": len(last), "steps": args.gradient_steps,
+             "success rate": mean_std(last["success_rate"]), "final distance": mean_std(last["final_distance"], 3)}
         )  # fmt: skip
     print_table(table, ["env", "data", "episodes", "seeds", "steps", "success rate", "final distance"])
     print(f"Wrote {args.output}")
