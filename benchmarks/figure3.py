@@ -28,7 +28,11 @@ Stopping and rerunning: a run stopped at any point (Ctrl-C, SIGKILL, a lost mach
 point when the same command is rerun, and ends with the same number of steps; finished runs (their evaluations are in
 ``LOG_FOLDER/.../evaluations.json``) are neither trained nor evaluated again. ``summary.csv`` only gains rows: each
 finished run's rows are merged into it (one row per algo, env, seed, budget and evaluation step; rows already there are
-kept as they are), and the file is replaced atomically.
+kept as they are), and the file is replaced atomically. Two commands may share runs: the second waits for a run the
+first is training (a lock per run folder), then takes its rows; ``--first-seed`` splits the seeds between commands::
+
+    python benchmarks/figure3.py --seeds 2 --algos td3 --envs GoalFourRooms-v0                 # seeds 0 and 1
+    python benchmarks/figure3.py --seeds 1 --first-seed 2 --algos td3 --envs GoalFourRooms-v0  # seed 2, meanwhile
 
 Where the runs go: a local process pool (``--jobs`` runs at a time, one thread each), or a Ray cluster
 (``--ray-address``; ``pip install "sb3-gcsl[cluster]"``): every run is one Ray task of one CPU, and the results come
@@ -367,6 +371,12 @@ def run_on_ray(runs: list[Run], args: argparse.Namespace, log_folder: Path) -> I
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=3, help="number of seeds per (algo, env): 0, 1, ..., N - 1")
+    parser.add_argument(
+        "--first-seed",
+        type=int,
+        default=0,
+        help="seeds FIRST, ..., FIRST + N - 1 (to split seeds between commands)",
+    )
     parser.add_argument("--timesteps", type=int, help="budget of every run (default: the files' n_timesteps)")
     parser.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every this many env steps")
     parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="greedy episodes per evaluation")
@@ -382,7 +392,7 @@ def main() -> None:
     if args.jobs < 1:
         parser.error("--jobs must be at least 1")
 
-    runs = plan_runs(args.algos, args.envs, list(range(args.seeds)), args.timesteps)
+    runs = plan_runs(args.algos, args.envs, list(range(args.first_seed, args.first_seed + args.seeds)), args.timesteps)
     log_folder = args.log_folder.resolve()
     for run in runs:
         try:
