@@ -1,0 +1,94 @@
+"""
+Final success of finished benchmark runs, side by side: rows of ``figure3.py`` (``summary.csv``: one per hyperparameter
+file, ``--figure3 gcsl td3``) and of ``ablation.py`` (``variants.csv``: one per GCSL variant, ``--variants``), on one
+env at one budget. Per row: the success rate of every seed at the end, its mean and standard deviation over seeds, the
+mean of the last ``--last`` evaluations (less sensitive to one evaluation's 50 goals), the final distance, and the
+success pooled over all seeds' final evaluations with a 95% Wilson interval (``--eval-episodes`` episodes per seed):
+two rows whose intervals overlap are not told apart by this evaluation.
+
+    python benchmarks/final_success.py --env GoalFourRooms-v0 --budget 200000 --figure3 gcsl td3 \\
+        --variants "sampled, time-varying"
+"""
+
+import argparse
+import math
+from pathlib import Path
+
+import pandas as pd
+from common import EVAL_EPISODES, RESULTS_DIR, mean_std, print_table
+
+
+def wilson_interval(successes: float, n: int, z: float = 1.96) -> tuple[float, float]:
+    """
+    :param successes: number of successes
+    :param n: number of trials
+    :param z: the normal quantile (1.96: 95%)
+    :return: the Wilson score interval of the success probability
+    """
+    p = successes / n
+    centre = (p + z**2 / (2 * n)) / (1 + z**2 / n)
+    half = z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
+    return centre - half, centre + half
+
+
+def summarize(name: str, runs: pd.DataFrame, last: int, eval_episodes: int) -> dict[str, str]:
+    """
+    :param name: the row's name
+    :param runs: the evaluations of the row's runs (columns ``seed``, ``step``, ``success_rate``, ``final_distance``)
+    :param last: how many of the last evaluations of each seed to average
+    :param eval_episodes: episodes per evaluation
+    :return: the table row
+    """
+    runs = runs.sort_values(["seed", "step"])
+    final = runs.groupby("seed").tail(1)
+    tail = runs.groupby("seed").tail(last).groupby("seed")["success_rate"].mean()
+    successes = (final["success_rate"] * eval_episodes).round().sum()
+    low, high = wilson_interval(successes, eval_episodes * len(final))
+    return {
+        "row": name,
+        "seeds": str(len(final)),
+        "final step": "/".join(str(step) for step in final["step"].unique()),
+        "success per seed": ", ".join(f"{value:.2f}" for value in final["success_rate"]),
+        "success (mean ± std)": mean_std(final["success_rate"]),
+        f"last {last} evaluations": mean_std(tail),
+        "final distance": mean_std(final["final_distance"], 3),
+        "pooled, 95% interval": f"{successes / (eval_episodes * len(final)):.2f} [{low:.2f}, {high:.2f}]",
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", required=True)
+    parser.add_argument("--budget", type=int, required=True, help="the runs' budget (env steps)")
+    parser.add_argument("--figure3", nargs="*", default=[], help="algos of summary.csv (figure3.py's rows)")
+    parser.add_argument("--variants", nargs="*", default=[], help="variants of variants.csv (ablation.py's rows)")
+    parser.add_argument("--last", type=int, default=3, help="evaluations averaged at the end of each run")
+    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="episodes per evaluation")
+    parser.add_argument("--summary", type=Path, default=RESULTS_DIR / "summary.csv")
+    parser.add_argument("--variants-csv", type=Path, default=RESULTS_DIR / "variants.csv")
+    args = parser.parse_args()
+
+    rows = []
+    if args.figure3:
+        summary = pd.read_csv(args.summary).rename(columns={"timesteps": "step"})
+        summary = summary[(summary["env"] == args.env) & (summary["budget"] == args.budget)]
+        for algo in args.figure3:
+            runs = summary[summary["algo"] == algo]
+            if runs.empty:
+                parser.error(f"{args.summary} has no {algo} runs on {args.env} at budget {args.budget}")
+            rows.append(summarize(f"{algo} (figure3.py)", runs, args.last, args.eval_episodes))
+    if args.variants:
+        variants = pd.read_csv(args.variants_csv).rename(columns={"eval_timesteps": "step"})
+        variants = variants[(variants["env"] == args.env) & (variants["timesteps"] == args.budget)]
+        for variant in args.variants:
+            runs = variants[variants["variant"] == variant]
+            if runs.empty:
+                parser.error(f"{args.variants_csv} has no '{variant}' runs on {args.env} at budget {args.budget}")
+            rows.append(summarize(f"GCSL {variant} (ablation.py)", runs, args.last, args.eval_episodes))
+    if not rows:
+        parser.error("name at least one row: --figure3 ALGO ... or --variants VARIANT ...")
+    print_table(rows, list(rows[0]))
+
+
+if __name__ == "__main__":
+    main()
