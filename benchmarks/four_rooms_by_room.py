@@ -91,7 +91,9 @@ def main() -> None:
         parser.error(f"--labels needs one name per model ({len(args.models)}), got {len(labels)}")
     rows = []
     for path, name in zip(args.models, labels, strict=True):
-        model = ALGOS[args.algo].load(path, device="cpu", custom_objects={"buffer_size": 1})
+        env = make_eval_env("GoalFourRooms-v0", args.seed)  # HerReplayBuffer models (TD3-HER) load only with an env
+        model = ALGOS[args.algo].load(path, env=env, device="cpu", custom_objects={"buffer_size": 1})
+        env.close()
         for deterministic in (True, False) if args.sampled else (True,):
             label = f"{name} ({model.num_timesteps} steps, {'greedy' if deterministic else 'sampled'})"
             rows += table_rows(label, episodes(model, args.seed, args.episodes, deterministic))
