@@ -68,23 +68,22 @@ def main() -> None:
     parser.add_argument("--variants-csv", type=Path, default=RESULTS_DIR / "variants.csv")
     args = parser.parse_args()
 
+    # (names, CSV, its column naming the row, its evaluation-step and budget columns, the row's label)
+    sources = [
+        (args.figure3, args.summary, "algo", "timesteps", "budget", "{} (figure3.py)"),
+        (args.variants, args.variants_csv, "variant", "eval_timesteps", "timesteps", "GCSL {} (ablation.py)"),
+    ]
     rows = []
-    if args.figure3:
-        summary = pd.read_csv(args.summary).rename(columns={"timesteps": "step"})
-        summary = summary[(summary["env"] == args.env) & (summary["budget"] == args.budget)]
-        for algo in args.figure3:
-            runs = summary[summary["algo"] == algo]
+    for names, path, name_column, step_column, budget_column, label in sources:
+        if not names:
+            continue
+        results = pd.read_csv(path).rename(columns={step_column: "step"})
+        results = results[(results["env"] == args.env) & (results[budget_column] == args.budget)]
+        for name in names:
+            runs = results[results[name_column] == name]
             if runs.empty:
-                parser.error(f"{args.summary} has no {algo} runs on {args.env} at budget {args.budget}")
-            rows.append(summarize(f"{algo} (figure3.py)", runs, args.last, args.eval_episodes))
-    if args.variants:
-        variants = pd.read_csv(args.variants_csv).rename(columns={"eval_timesteps": "step"})
-        variants = variants[(variants["env"] == args.env) & (variants["timesteps"] == args.budget)]
-        for variant in args.variants:
-            runs = variants[variants["variant"] == variant]
-            if runs.empty:
-                parser.error(f"{args.variants_csv} has no '{variant}' runs on {args.env} at budget {args.budget}")
-            rows.append(summarize(f"GCSL {variant} (ablation.py)", runs, args.last, args.eval_episodes))
+                parser.error(f"{path} has no '{name}' runs on {args.env} at budget {args.budget}")
+            rows.append(summarize(label.format(name), runs, args.last, args.eval_episodes))
     if not rows:
         parser.error("name at least one row: --figure3 ALGO ... or --variants VARIANT ...")
     print_table(rows, list(rows[0]))

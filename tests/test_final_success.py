@@ -37,4 +37,4 @@ def test_table_of_figure3_and_ablation_rows(tmp_path):
     assert "| 2 | 20 | 0.90, 0.90 | 0.90 ± 0.00 | 0.70 ± 0.00 |" in td3 and "0.90 [0.83, 0.94]" in td3  # 90 of 100 episodes
     assert "| 1 | 20 | 1.00 |" in tv
     missing = subprocess.run([*command, "--figure3", "gcsl"], capture_output=True, text=True)
-    assert missing.returncode == 2 and "has no gcsl runs on E at budget 20" in missing.stderr
+    assert missing.returncode == 2 and "has no 'gcsl' runs on E at budget 20" in missing.stderr
