@@ -5,6 +5,8 @@ method, the evaluation at step 0 (after the initialisation), the lowest later on
 seeds): the paper's claim is that TD3-HER first drops below its behaviour-cloned start and GCSL does not::
 
     python benchmarks/plot_figure6.py [--csv benchmarks/results/figure6.csv] [--output docs/figures/figure6.png]
+
+The CSV keeps the runs of every ``figure6.py`` budget; the plot shows one (``--budget``, default the largest).
 """
 
 import argparse
@@ -81,8 +83,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "figure6.csv")
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "figure6.png")
+    parser.add_argument("--budget", type=int, help="the runs' env steps (default: the largest in the CSV)")
     args = parser.parse_args()
     results = pd.read_csv(args.csv)
+    budget = args.budget or results["budget"].max()
+    results = results[results["budget"] == budget]
+    if results.empty:
+        parser.error(f"{args.csv} has no runs with budget {budget}")
     plot(results, args.output)
     print_table(summary_rows(results), ["method", "seeds", "start (step 0)", "lowest later", "last"])
     print(f"Wrote {args.output}")

@@ -48,3 +48,10 @@ def test_figure6_rerun_skips_finished_runs(tmp_path):
 
     assert "0 runs to do" in run_script("figure6.py", *tiny)
     pd.testing.assert_frame_equal(pd.read_csv(output), rows)
+
+    # a second budget goes to the same CSV; the plot shows one budget, the largest unless told
+    run_script("figure6.py", *[str(150) if arg == "100" else arg for arg in tiny])
+    assert set(pd.read_csv(output)["budget"]) == {100, 150}
+    plot = ["--csv", str(output), "--output", str(tmp_path / "figure6.png")]
+    assert "(step 150) |" in run_script("plot_figure6.py", *plot)
+    assert "(step 100) |" in run_script("plot_figure6.py", *plot, "--budget", "100")
