@@ -32,6 +32,7 @@ from common import (
     finished_runs,
     mean_std,
     read_json,
+    register_envs,
     run_as_completed,
     write_csv,
     zoo_model_kwargs,
@@ -112,6 +113,7 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int, st
     from sb3_gcsl.envs.wrappers import make_goal_env
 
     th.set_num_threads(1)
+    register_envs(env_id)
     changes, env_kwargs = VARIANTS[variant]
     file_settings = zoo_model_kwargs("gcsl", env_id)
     settings = {**file_settings, **changes}

@@ -354,6 +354,23 @@ def monitor_episodes(run_dir: Path) -> list[dict[str, str]]:
 # The paper's evaluation
 
 
+def register_envs(env_id: str) -> None:
+    """
+    Register ``env_id`` in this process: the package's Goal* ids (``import sb3_gcsl.envs``) and, for an id they do
+    not have (Fetch, PointMaze), gymnasium-robotics' ids. Benchmark workers call it before they make an env.
+
+    :param env_id: env id
+    """
+    import gymnasium as gym
+
+    import sb3_gcsl.envs  # noqa: F401  (registers the Goal* ids)
+
+    if env_id not in gym.registry:
+        import gymnasium_robotics
+
+        gym.register_envs(gymnasium_robotics)
+
+
 def make_eval_env(env_id: str, seed: int, **make_kwargs: Any) -> Any:
     """
     The evaluation env of training seed ``seed``: ``make_goal_env(env_id)``, reset with ``EVAL_SEED_OFFSET + seed``;
@@ -365,15 +382,9 @@ def make_eval_env(env_id: str, seed: int, **make_kwargs: Any) -> Any:
     :param make_kwargs: passed to ``gym.make``
     :return: the env
     """
-    import gymnasium as gym
-
-    import sb3_gcsl.envs  # noqa: F401  (registers the Goal* ids)
     from sb3_gcsl.envs.wrappers import make_goal_env
 
-    if env_id not in gym.registry:
-        import gymnasium_robotics
-
-        gym.register_envs(gymnasium_robotics)
+    register_envs(env_id)
     env = make_goal_env(env_id, **make_kwargs)
     env.reset(seed=EVAL_SEED_OFFSET + seed)
     return env

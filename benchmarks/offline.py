@@ -35,9 +35,9 @@ from common import (
     describe_machine,
     evaluation_row,
     finished_runs,
-    make_eval_env,
     mean_std,
     print_table,
+    register_envs,
     run_as_completed,
     write_csv,
     zoo_model_kwargs,
@@ -84,7 +84,7 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
                 evaluate(self.model, self.n_calls)
             return True
 
-    make_eval_env(env_id, seed).close()  # registers gymnasium-robotics' envs if env_id is one
+    register_envs(env_id)
     env = make_goal_env(env_id)
     kwargs = zoo_model_kwargs("gcsl", env_id, args.gradient_steps)
     callback = Checkpoints()

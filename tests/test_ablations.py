@@ -120,3 +120,17 @@ def test_ablation_run_resumes_after_a_stop(tmp_path: Path, monkeypatch: pytest.M
     # A finished run is not trained again
     assert resumable_train.train_resumably(state_dir, 600, 200, 0, make_model, load_model) == final
     assert make_model_calls == [1]
+
+
+def test_a_worker_registers_gymnasium_robotics_envs(tmp_path: Path):
+    # ablation.py's runs go to fresh worker processes, where only what run() imports is registered
+    import subprocess
+
+    code = (
+        "import sys, pathlib; sys.path.insert(0, 'benchmarks'); import ablation; "
+        f"rows = ablation.run('FetchReach-v4', \"sampled (paper's text)\", 0, 50, 50, pathlib.Path({str(tmp_path)!r})); "
+        "print(rows[-1]['eval_timesteps'])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(ablation.__file__).parents[1])
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split()[-1] == "50"
