@@ -1,7 +1,7 @@
 """
 Policies that learn nothing, evaluated with the paper's protocol: what a success rate has to beat on each env.
 
-For every env (``--envs``) and training seed (``--seeds``), ``common.evaluate_model`` runs ``--eval-episodes``
+For every env (``--envs``) and training seed (``--seeds``), ``evaluate_goal_policy`` runs ``--eval-episodes``
 greedy episodes on ``make_eval_env``'s goals for that seed (the goals every trained model of the seed is evaluated
 on) with two policies: ``random`` (uniformly random actions; the action space seeded with the seed) and ``zero``
 (the all-zero action of a Box action space, action 0 of a Discrete one: on Lunar Lander "do nothing", a lander that
@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import EVAL_EPISODES, RESULTS_DIR, evaluate_model, mean_std, print_table, write_csv
+from common import EVAL_EPISODES, RESULTS_DIR, make_eval_env, mean_std, print_table, write_csv
 from gymnasium import spaces
 
 ENVS = (
@@ -68,12 +68,14 @@ def evaluate(env_id: str, kind: str, seed: int, n_eval_episodes: int) -> dict[st
     :param n_eval_episodes: episodes
     :return: the CSV row
     """
-    from common import make_eval_env
+    from sb3_gcsl.common.evaluation import evaluate_goal_policy
 
+    # common.evaluate_model's protocol (these policies have no observation normalization), on one env
     env = make_eval_env(env_id, seed)
-    action_space = env.action_space
-    env.close()
-    result = evaluate_model(ReferencePolicy(action_space, kind, seed), env_id, seed, n_eval_episodes)
+    try:
+        result = evaluate_goal_policy(ReferencePolicy(env.action_space, kind, seed), env, n_eval_episodes)
+    finally:
+        env.close()
     return {
         "env": env_id,
         "policy": kind,
