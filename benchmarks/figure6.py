@@ -21,11 +21,19 @@ per seed. The rows (``--methods``):
   as TD3-HER's buffer does), then TD3-HER with ``learning_starts=0`` and both kinds of data in its buffer.
 
 Every run is evaluated at step 0 (after the initialisation) and every ``--eval-freq`` env steps with the paper's
-protocol (``common.evaluate_model``: 50 greedy episodes, the same goals for every method and checkpoint of a seed); the
-expert is evaluated on the same goals once per seed (``method = expert``). Results: one row per method, seed and
-checkpoint in ``--output`` (default ``benchmarks/results/figure6.csv``), written as each run finishes; rerunning the
-command skips the runs already there (same method, seed and ``--timesteps``), so a stopped command loses only the runs
-in progress (use another ``--output`` to redo runs with other settings). Plot with ``benchmarks/plot_figure6.py``.
+protocol (``common.evaluate_checkpoint``: 50 greedy episodes, the same goals for every method and checkpoint of a
+seed); the expert is evaluated on the same goals once per seed (``method = expert``). Results: one row per method,
+seed and checkpoint in ``--output`` (default ``benchmarks/results/figure6.csv``), written as each run finishes;
+``wall_seconds`` is the training time up to the checkpoint, initialisation included and evaluations excluded (the
+rows of GCSL seed 0 in the shipped CSV predate this and include its evaluations). Plot with
+``benchmarks/plot_figure6.py``.
+
+Resumable: each run trains through ``resumable_train.train_resumably`` in ``--state-dir`` (default ``logs/figure6``,
+git-ignored; one folder per run, named by every setting that changes its training), with a checkpoint and a resume
+point (model and replay buffer, demonstrations included) every ``--eval-freq`` steps. Stopped at any point (SIGKILL
+included), the same command goes on from each unfinished run's last resume point (at most ``--eval-freq`` steps
+lost; a run stopped during its initialisation starts again); runs already in the CSV (same method, seed and
+``--timesteps``) are skipped (use another ``--output`` to redo runs with other settings).
 Small budgets scale the warm-up settings as in ``figure3.py`` (``common.warmup_overrides``).
 
 Smoke test (about a minute) and the paper's comparison at 1e5 steps::
@@ -42,16 +50,20 @@ from typing import Any
 
 from common import (
     EVAL_EPISODES,
+    REPO,
     RESULTS_DIR,
     describe_machine,
+    evaluate_checkpoint,
     evaluate_model,
-    evaluation_row,
     finished_runs,
     print_table,
+    read_json,
     run_as_completed,
     write_csv,
+    write_json,
     zoo_model_kwargs,
 )
+from resumable_train import checkpoint_path, train_resumably
 
 ENV_ID = "GoalPusher-v0"
 METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos")
@@ -59,11 +71,14 @@ COLUMNS = ("method", "seed", "budget", "timesteps", "success_rate", "final_dista
 # Demonstrations and uniform trajectories of seed S use seeds disjoint from training (S) and evaluation (1000 + S)
 DEMO_SEED_OFFSET = 2000
 RANDOM_SEED_OFFSET = 3000
+STATE_ROOT = REPO / "logs" / "figure6"
 
 
 def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
     """
-    Initialise and train one method on one seed, evaluating every ``args.eval_freq`` steps.
+    Initialise and train one method on one seed (resumably: ``resumable_train.train_resumably``, in
+    ``args.state_dir``), then evaluate its checkpoints: after the initialisation (step 0) and every ``args.eval_freq``
+    env steps.
 
     :param method: one of ``METHODS``
     :param seed: training seed
@@ -73,7 +88,6 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
     import gymnasium as gym
     import torch as th
     from stable_baselines3 import TD3
-    from stable_baselines3.common.callbacks import BaseCallback
 
     import sb3_gcsl.envs  # noqa: F401
     from sb3_gcsl import GCSL
@@ -81,43 +95,55 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
     from sb3_gcsl.envs.scripted import PusherScriptedPolicy
 
     th.set_num_threads(1)
-    start = time.time()
-    rows: list[dict[str, Any]] = []
-
-    def evaluate(model: Any, timesteps: int) -> None:
-        row = dict(method=method, seed=seed, budget=args.timesteps, timesteps=timesteps)
-        rows.append(evaluation_row(row, model, ENV_ID, seed, args.eval_episodes, start))
-
-    class Checkpoints(BaseCallback):
-        def _on_step(self) -> bool:
-            if self.num_timesteps % args.eval_freq == 0:
-                evaluate(self.model, self.num_timesteps)
-            return True
-
-    demos = []
+    algo = "gcsl" if method.startswith("gcsl") else "td3"
+    model_class = {"gcsl": GCSL, "td3": TD3}[algo]
+    # Every setting that changes the training is in the folder's name: another command line trains another run
+    name = f"{method}_s{seed}_n{args.timesteps}_e{args.eval_freq}"
     if method.endswith("_demos"):
-        demos = rollout_episodes(gym.make(ENV_ID), PusherScriptedPolicy(), args.demos, seed=DEMO_SEED_OFFSET + seed)
-    env = gym.make(ENV_ID)
-    if method.startswith("gcsl"):
-        kwargs = zoo_model_kwargs("gcsl", ENV_ID, args.timesteps)
-        if demos:
-            kwargs.update(learning_starts=0, random_exploration_steps=0)
-        model = GCSL("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)
-        if demos:
+        name += f"_demos{args.demos}_pretrain{args.pretrain_steps}"
+    state_dir = args.state_dir / name
+
+    def make_model() -> Any:
+        start = time.time()
+        kwargs = zoo_model_kwargs(algo, ENV_ID, args.timesteps)
+        demos = []
+        if method.endswith("_demos"):
+            demos = rollout_episodes(gym.make(ENV_ID), PusherScriptedPolicy(), args.demos, seed=DEMO_SEED_OFFSET + seed)
+            kwargs["learning_starts"] = 0  # train (and, for GCSL, act) on what the demonstrations taught from step 0
+            if algo == "gcsl":
+                kwargs["random_exploration_steps"] = 0
+        model = model_class("MultiInputPolicy", gym.make(ENV_ID), seed=seed, device="cpu", **kwargs)
+        if demos and algo == "gcsl":
             model.add_demonstrations(demos)
             model.train_offline(args.pretrain_steps, log_interval=0)
-    else:
-        kwargs = zoo_model_kwargs("td3", ENV_ID, args.timesteps)
-        if demos:
-            kwargs.update(learning_starts=0)
-        model = TD3("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)
-        if demos:
+        elif demos:
             uniform = rollout_episodes(gym.make(ENV_ID), None, len(demos), seed=RANDOM_SEED_OFFSET + seed)
             initialize_td3(model, demos, uniform, args.pretrain_steps)
-    evaluate(model, 0)
-    model.learn(args.timesteps, callback=Checkpoints())
+        path = checkpoint_path(state_dir, 0)  # the initialised model, before any env step
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_json({"wall_seconds": time.time() - start}, path.with_suffix(".json"))
+        model.save(path)
+        return model
+
+    train_resumably(
+        state_dir,
+        args.timesteps,
+        args.eval_freq,
+        seed,
+        make_model,
+        load_model=lambda path: model_class.load(path, env=gym.make(ENV_ID), device="cpu"),
+    )
+    steps = [*range(0, args.timesteps + 1, args.eval_freq)]
     if args.timesteps % args.eval_freq:
-        evaluate(model, model.num_timesteps)
+        steps.append(args.timesteps)
+    rows = []
+    for step in steps:
+        path = checkpoint_path(state_dir, step)
+        _, result = evaluate_checkpoint(algo, path, ENV_ID, seed, args.eval_episodes)
+        row = dict(method=method, seed=seed, budget=args.timesteps, timesteps=step)
+        row.update(success_rate=result["success_rate"], final_distance=result["final_distance"])
+        rows.append({**row, "wall_seconds": round(read_json(path.with_suffix(".json"))["wall_seconds"], 1)})
+        print(method, seed, step, f"success {row['success_rate']:.2f}", flush=True)
     return rows
 
 
@@ -201,6 +227,7 @@ def main() -> None:
     parser.add_argument("--pretrain-steps", type=int, default=5_000, help="gradient steps of each initialisation phase")
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure6.csv")
+    parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")
     args = parser.parse_args()
 
     finished = finished_runs(args.output, ("method", "seed", "budget"))

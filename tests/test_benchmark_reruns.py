@@ -40,7 +40,7 @@ def test_offline_rerun_skips_finished_runs_and_adds_new_ones(tmp_path):
 def test_figure6_rerun_skips_finished_runs(tmp_path):
     output = tmp_path / "figure6.csv"
     tiny = ["--methods", "gcsl", "--timesteps", "100", "--eval-freq", "50", "--demos", "2", "--pretrain-steps", "5"]
-    tiny += ["--eval-episodes", "2", "--seeds", "0", "--output", str(output)]
+    tiny += ["--eval-episodes", "2", "--seeds", "0", "--output", str(output), "--state-dir", str(tmp_path / "runs")]
     assert "1 runs to do" in run_script("figure6.py", *tiny)
     rows = pd.read_csv(output)
     assert rows[["method", "timesteps"]].values.tolist() == [["expert", 0], ["gcsl", 0], ["gcsl", 50], ["gcsl", 100]]

@@ -1,10 +1,12 @@
 """benchmarks/figure6.py: the Appendix A.5 initialisation of TD3-HER and the rows of one run."""
 
+import argparse
 import sys
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pytest
 import torch as th
 from stable_baselines3 import TD3
 from torch.nn import functional as F
@@ -65,3 +67,34 @@ def test_zoo_kwargs_follow_the_hyperparameter_files():
     td3 = common.zoo_model_kwargs("td3", figure6.ENV_ID, 100_000)
     assert td3["replay_buffer_class"] is PaperHerReplayBuffer and td3["learning_starts"] == 1000
     np.testing.assert_allclose(td3["action_noise"]._sigma, [0.2, 0.2])
+
+
+def test_a_stopped_run_resumes_after_its_initialisation(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    import resumable_train
+
+    from sb3_gcsl import GCSL
+
+    args = argparse.Namespace(timesteps=300, eval_freq=100, demos=2, pretrain_steps=5, eval_episodes=2, state_dir=tmp_path)
+    initialisations = []
+    train_offline = GCSL.train_offline
+    monkeypatch.setattr(GCSL, "train_offline", lambda self, *a, **k: initialisations.append(1) or train_offline(self, *a, **k))
+    # Stop the first segment (as a kill would) once it has passed its first resume point, at step 100
+    on_step = resumable_train.EvalCheckpoints._on_step
+
+    def stop_after_the_first_resume_point(self):
+        if self.num_timesteps > 150:
+            raise KeyboardInterrupt
+        return on_step(self)
+
+    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", stop_after_the_first_resume_point)
+    with pytest.raises(KeyboardInterrupt):
+        figure6.run("gcsl_demos", 0, args)
+    (state_dir,) = tmp_path.iterdir()
+    assert (state_dir / "state.json").is_file() and not (state_dir / "final.json").exists()
+    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", on_step)
+
+    rows = figure6.run("gcsl_demos", 0, args)
+    assert initialisations == [1]  # the second segment resumed from step 100: no second initialisation
+    assert [row["timesteps"] for row in rows] == [0, 100, 200, 300]
+    assert GCSL.load(resumable_train.checkpoint_path(state_dir, 300)).num_timesteps == 300
+    assert figure6.run("gcsl_demos", 0, args) == rows  # a finished run is not trained again, only evaluated
