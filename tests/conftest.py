@@ -24,3 +24,25 @@ def robotics_envs() -> None:
     """
     gymnasium_robotics = pytest.importorskip("gymnasium_robotics")
     gym.register_envs(gymnasium_robotics)
+
+
+@pytest.fixture
+def interrupt_training(monkeypatch: pytest.MonkeyPatch):
+    """
+    ``interrupt_training(step)``: from then on, a run of ``benchmarks/resumable_train.py`` raises ``KeyboardInterrupt``
+    (as a kill would) at its first env step after ``step``; ``interrupt_training(None)`` lets runs go on again.
+    The test module puts ``benchmarks/`` on ``sys.path``.
+    """
+    import resumable_train
+
+    on_step = resumable_train.EvalCheckpoints._on_step
+
+    def interrupt_after(step: int | None) -> None:
+        def interrupted(self: resumable_train.EvalCheckpoints) -> bool:
+            if self.num_timesteps > step:
+                raise KeyboardInterrupt
+            return on_step(self)
+
+        monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", on_step if step is None else interrupted)
+
+    return interrupt_after

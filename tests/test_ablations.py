@@ -83,7 +83,7 @@ def test_fixed_data_collection_never_acts_with_the_policy(monkeypatch: pytest.Mo
     assert model._n_updates > 0  # it still trains on the random data
 
 
-def test_ablation_run_resumes_after_a_stop(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+def test_ablation_run_resumes_after_a_stop(tmp_path: Path, interrupt_training):
     import resumable_train
 
     def make_model():
@@ -96,19 +96,11 @@ def test_ablation_run_resumes_after_a_stop(tmp_path: Path, monkeypatch: pytest.M
 
     make_model_calls: list[int] = []
     state_dir = tmp_path / "run"
-    # Stop the first segment (as a kill would) once it has passed its first resume point, at step 200
-    original_on_step = resumable_train.EvalCheckpoints._on_step
-
-    def stop_after_the_first_resume_point(self):
-        if self.num_timesteps > 260:
-            raise KeyboardInterrupt
-        return original_on_step(self)
-
-    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", stop_after_the_first_resume_point)
+    interrupt_training(260)  # the first segment stops once it has passed its first resume point, at step 200
     with pytest.raises(KeyboardInterrupt):
         resumable_train.train_resumably(state_dir, 600, 200, 0, make_model, load_model)
     assert (state_dir / "state.json").is_file() and not (state_dir / "final.json").exists()
-    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", original_on_step)
+    interrupt_training(None)
 
     final = resumable_train.train_resumably(state_dir, 600, 200, 0, make_model, load_model)
     assert final["num_timesteps"] == 600 and make_model_calls == [1]  # the second segment resumed, built nothing

@@ -69,7 +69,7 @@ def test_zoo_kwargs_follow_the_hyperparameter_files():
     np.testing.assert_allclose(td3["action_noise"]._sigma, [0.2, 0.2])
 
 
-def test_a_stopped_run_resumes_after_its_initialisation(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+def test_a_stopped_run_resumes_after_its_initialisation(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, interrupt_training):
     import resumable_train
 
     from sb3_gcsl import GCSL
@@ -78,20 +78,12 @@ def test_a_stopped_run_resumes_after_its_initialisation(tmp_path: Path, monkeypa
     initialisations = []
     train_offline = GCSL.train_offline
     monkeypatch.setattr(GCSL, "train_offline", lambda self, *a, **k: initialisations.append(1) or train_offline(self, *a, **k))
-    # Stop the first segment (as a kill would) once it has passed its first resume point, at step 100
-    on_step = resumable_train.EvalCheckpoints._on_step
-
-    def stop_after_the_first_resume_point(self):
-        if self.num_timesteps > 150:
-            raise KeyboardInterrupt
-        return on_step(self)
-
-    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", stop_after_the_first_resume_point)
+    interrupt_training(150)  # the first segment stops once it has passed its first resume point, at step 100
     with pytest.raises(KeyboardInterrupt):
         figure6.run("gcsl_demos", 0, args)
     (state_dir,) = tmp_path.iterdir()
     assert (state_dir / "state.json").is_file() and not (state_dir / "final.json").exists()
-    monkeypatch.setattr(resumable_train.EvalCheckpoints, "_on_step", on_step)
+    interrupt_training(None)
 
     rows = figure6.run("gcsl_demos", 0, args)
     assert initialisations == [1]  # the second segment resumed from step 100: no second initialisation
