@@ -262,9 +262,18 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure4.csv")
     parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")
+    parser.add_argument(
+        "--keep-freed-memory",
+        action="store_true",
+        help="sb3_gcsl.common.memory.keep_freed_memory() for the runs (glibc; faster at batch 256, docs/images.md)",
+    )
     args = parser.parse_args()
     # MuJoCo renders offscreen without a display; set before any process imports mujoco (the workers inherit it)
     os.environ.setdefault("MUJOCO_GL", "egl")
+    if args.keep_freed_memory:
+        from sb3_gcsl.common.memory import keep_freed_memory
+
+        keep_freed_memory()  # before the pool: the workers are forked from this process and keep the setting
 
     import pandas as pd
 

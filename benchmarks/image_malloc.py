@@ -1,19 +1,28 @@
 """
-What :func:`sb3_gcsl.common.memory.keep_freed_memory` changes for the image policies of ``image_throughput.py``
-(GCSL's and TD3-HER's with the same encoder, one thread), in one process: ``--rounds`` timed ``model.train`` calls of
-``--gradient-steps`` steps per learner and batch size with glibc's default ``malloc`` settings, then the same after
-``keep_freed_memory()`` (it cannot be undone in a process, hence this order; the untimed first call of each phase
-takes the first-call costs). The table gives the medians per gradient step of CPU time (user and system; with one
-thread, the time on an otherwise idle core) and of wall-clock time, and the default's median CPU time over the other
-phase's (``speedup``). Also measured: the state-based policies (GoalPusher-v0, batch 256) the same way, where the
-tensors are small. Writes ``benchmarks/results/image_malloc.csv`` (``--output``)::
+What :func:`sb3_gcsl.common.memory.keep_freed_memory` changes for training on images: ``model.train`` of the image
+policies of ``image_throughput.py`` (GCSL's and TD3-HER's with the same encoder, on ``--env``, at each of
+``--batch-sizes``) and, for comparison, of the state-based policies on GoalPusher-v0 (``gcsl.yml``'s and
+``td3.yml``'s [400, 300] networks, batch 256), one thread.
 
-    python benchmarks/image_malloc.py [--env GoalFourRoomsImage-v0] [--batch-sizes 256 64] [--rounds 5]
+Each measurement runs in a fresh process (``--worker``), so that neither setting inherits the other's heap and the
+image and state policies do not share one: for ``--repeats`` times, the image workers with glibc's default ``malloc``
+settings and with ``keep_freed_memory()`` in turn, then the state workers the same way. A worker fills each model's
+buffer with random-action episodes, takes one untimed call of ``model.train`` per case (first-call costs), then
+``--rounds`` timed calls of ``--gradient-steps`` (images) or ``--state-gradient-steps`` (state) steps per case, the
+cases alternating. The table gives, over all rounds of all repeats, the medians per gradient step of CPU time (user
+plus system; with one thread, the time on an otherwise idle core), user, system and wall-clock time, and the
+default's median CPU time over the setting's (``speedup``). Writes ``benchmarks/results/image_malloc.csv``
+(``--output``)::
+
+    python benchmarks/image_malloc.py [--env GoalFourRoomsImage-v0] [--batch-sizes 256 64] [--rounds 5] [--repeats 2]
 """
 
 import argparse
+import json
 import os
 import resource
+import subprocess
+import sys
 import time
 from typing import Any
 
@@ -34,41 +43,52 @@ COLUMNS = (
     "per_round", "commit",
 )  # fmt: skip
 STATE_ENV = "GoalPusher-v0"
+SETTINGS = ("default", "keep_freed_memory")
 
 
 def state_learners(seed: int) -> dict[str, Any]:
     """:return: GCSL and TD3-HER on ``STATE_ENV`` with ``gcsl.yml``'s / ``td3.yml``'s networks, buffers filled"""
-    kwargs = dict(learning_starts=10**9, seed=seed, device="cpu")
+    kwargs: dict[str, Any] = dict(learning_starts=10**9, seed=seed, device="cpu")
+    gcsl_policy = dict(net_arch=NET_ARCH, horizon_conditioned=False)
+    td3_kwargs = dict(replay_buffer_class=PaperHerReplayBuffer, policy_kwargs=dict(net_arch=NET_ARCH))
     learners = {
-        "GCSL": GCSL("MultiInputPolicy", STATE_ENV, policy_kwargs=dict(net_arch=NET_ARCH, horizon_conditioned=False), **kwargs),
-        "TD3-HER": TD3(
-            "MultiInputPolicy", STATE_ENV, replay_buffer_class=PaperHerReplayBuffer, policy_kwargs=dict(net_arch=NET_ARCH), **kwargs
-        ),
-    }  # fmt: skip
+        "GCSL": GCSL("MultiInputPolicy", STATE_ENV, policy_kwargs=gcsl_policy, **kwargs),
+        "TD3-HER": TD3("MultiInputPolicy", STATE_ENV, **td3_kwargs, **kwargs),
+    }
     for model in learners.values():
         model.learn(1000)
     return learners
 
 
-def time_phase(cases: dict[tuple[str, str, int], Any], rounds: int, steps: int) -> dict[tuple, list[tuple]]:
+def worker(args: argparse.Namespace) -> None:
     """
-    :param cases: ``(learner, env, batch size) -> model``
-    :param rounds: timed calls per case, the cases alternating
-    :param steps: gradient steps per call
-    :return: per case, the (user, system, wall) seconds of each call
+    One measurement (``--worker KIND SETTING``): print, as JSON, the (user, system, wall) seconds per gradient step of
+    each timed call, per case.
     """
-    for (_, _, batch_size), model in cases.items():  # untimed: first-call costs
-        model.train(gradient_steps=steps, batch_size=batch_size)
-    times: dict[tuple, list[tuple]] = {case: [] for case in cases}
-    for _ in range(rounds):
-        for case, model in cases.items():
+    kind, setting = args.worker
+    if setting == "keep_freed_memory" and not keep_freed_memory():
+        raise SystemExit("keep_freed_memory() applies to glibc only: nothing to compare here")
+    th.set_num_threads(1)
+    if kind == "image":
+        learners, batch_sizes, steps = (
+            make_learners(args.env, args.buffer_size, 500, args.seed),
+            args.batch_sizes,
+            args.gradient_steps,
+        )
+    else:
+        learners, batch_sizes, steps = state_learners(args.seed), [256], args.state_gradient_steps
+    cases = [(name, batch_size) for batch_size in batch_sizes for name in learners]
+    for name, batch_size in cases:  # untimed: first-call costs
+        learners[name].train(gradient_steps=steps, batch_size=batch_size)
+    times: dict[str, list[list[float]]] = {f"{name} {batch_size}": [] for name, batch_size in cases}
+    for _ in range(args.rounds):
+        for name, batch_size in cases:
             before, start = resource.getrusage(resource.RUSAGE_SELF), time.perf_counter()
-            model.train(gradient_steps=steps, batch_size=case[2])
-            after = resource.getrusage(resource.RUSAGE_SELF)
-            times[case].append(
-                (after.ru_utime - before.ru_utime, after.ru_stime - before.ru_stime, time.perf_counter() - start)
-            )
-    return times
+            learners[name].train(gradient_steps=steps, batch_size=batch_size)
+            after, wall = resource.getrusage(resource.RUSAGE_SELF), time.perf_counter() - start
+            user, system = after.ru_utime - before.ru_utime, after.ru_stime - before.ru_stime
+            times[f"{name} {batch_size}"].append([user / steps, system / steps, wall / steps])
+    print(json.dumps(times))
 
 
 def main() -> None:
@@ -77,50 +97,50 @@ def main() -> None:
     parser.add_argument("--batch-sizes", nargs="+", type=int, default=[256, 64])
     parser.add_argument("--gradient-steps", type=int, default=4, help="gradient steps per timed call (images)")
     parser.add_argument("--state-gradient-steps", type=int, default=200, help="gradient steps per timed call (state)")
-    parser.add_argument("--rounds", type=int, default=5, help="timed calls per learner, batch size and phase")
+    parser.add_argument("--rounds", type=int, default=5, help="timed calls per case and worker")
+    parser.add_argument("--repeats", type=int, default=2, help="workers per kind and setting")
     parser.add_argument("--buffer-size", type=int, default=2_000, help="replay capacity of each image model")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--output", default=str(RESULTS_DIR / "image_malloc.csv"))
+    parser.add_argument("--worker", nargs=2, metavar=("KIND", "SETTING"), help=argparse.SUPPRESS)
     args = parser.parse_args()
-    th.set_num_threads(1)
+    if args.worker:
+        return worker(args)
+    th.set_num_threads(1)  # as the workers (machine_info reports it)
     print(f"keep_freed_memory on {describe_machine()}", flush=True)
 
-    images = make_learners(args.env, args.buffer_size, 500, args.seed)
-    state = state_learners(args.seed)
-    image_cases = {(name, args.env, batch): model for batch in args.batch_sizes for name, model in images.items()}
-    state_cases = {(name, STATE_ENV, 256): model for name, model in state.items()}
-    phases = {}
-    for phase in ("default", "keep_freed_memory"):
-        if phase == "keep_freed_memory" and not keep_freed_memory():
-            raise SystemExit("keep_freed_memory() applies to glibc only: nothing to compare here")
-        phases[phase] = {
-            **time_phase(image_cases, args.rounds, args.gradient_steps),
-            **time_phase(state_cases, args.rounds, args.state_gradient_steps),
-        }
-        print(f"{phase}: done", flush=True)
+    times: dict[tuple[str, str, str], list[list[float]]] = {}
+    for kind in ("image", "state"):
+        for repeat in range(args.repeats):
+            for setting in SETTINGS:
+                command = [sys.executable, __file__, *sys.argv[1:], "--worker", kind, setting]
+                result = subprocess.run(command, capture_output=True, text=True, check=True)
+                for case, values in json.loads(result.stdout.strip().splitlines()[-1]).items():
+                    times.setdefault((kind, case, setting), []).extend(values)
+                print(f"{kind} {setting} {repeat + 1}/{args.repeats}: done", flush=True)
 
     rows = []
     commit = git_commit()
-    for case in [*image_cases, *state_cases]:
-        steps = args.gradient_steps if case in image_cases else args.state_gradient_steps
-        cpu = {phase: median([(user + system) / steps for user, system, _ in times[case]]) for phase, times in phases.items()}
-        for phase, times in phases.items():
-            rows.append(
-                {
-                    "learner": case[0],
-                    "env": case[1],
-                    "batch_size": case[2],
-                    "malloc": phase,
-                    "cpu_ms": 1000 * cpu[phase],
-                    "user_ms": 1000 * median([user / steps for user, _, _ in times[case]]),
-                    "system_ms": 1000 * median([system / steps for _, system, _ in times[case]]),
-                    "wall_ms": 1000 * median([wall / steps for _, _, wall in times[case]]),
-                    "speedup": cpu["default"] / cpu[phase],
-                    "rounds": args.rounds,
-                    "per_round": steps,
-                    "commit": commit,
-                }
-            )
+    for kind, case, setting in times:
+        name, batch_size = case.split()
+        values = times[(kind, case, setting)]
+        cpu = {other: median([user + system for user, system, _ in times[(kind, case, other)]]) for other in SETTINGS}
+        rows.append(
+            {
+                "learner": name,
+                "env": args.env if kind == "image" else STATE_ENV,
+                "batch_size": int(batch_size),
+                "malloc": setting,
+                "cpu_ms": 1000 * cpu[setting],
+                "user_ms": 1000 * median([user for user, _, _ in values]),
+                "system_ms": 1000 * median([system for _, system, _ in values]),
+                "wall_ms": 1000 * median([wall for _, _, wall in values]),
+                "speedup": cpu["default"] / cpu[setting],
+                "rounds": len(values),
+                "per_round": args.gradient_steps if kind == "image" else args.state_gradient_steps,
+                "commit": commit,
+            }
+        )
     write_csv(rows, args.output, COLUMNS)
     print_table(rows, COLUMNS[:-3])
     print(f"Wrote {args.output} ({machine_info()})")

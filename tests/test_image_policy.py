@@ -1,5 +1,9 @@
 """The paper's convolutional encoder as GCSLPolicy's default for image keys, and image models end to end."""
 
+import platform
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import torch as th
@@ -131,3 +135,34 @@ def test_image_env_policy_skips_the_achieved_goal_that_is_the_observation(tmp_pa
         policy_kwargs=dict(features_extractor_kwargs=dict(skip_keys=())),
     )
     assert both.policy.features_extractor.image_keys == ["achieved_goal", "desired_goal", "observation"]
+
+
+KEEP_FREED_MEMORY = """
+import resource
+import sys
+import torch as th
+from sb3_gcsl.common.memory import keep_freed_memory
+
+def page_faults():
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    tensor = th.ones(16 * 2**20)  # 64 MiB: glibc's default malloc serves it with mmap and unmaps it on free
+    del tensor
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+
+if sys.argv[1] == "keep":
+    assert keep_freed_memory()
+page_faults()
+print(page_faults())
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux" or platform.libc_ver()[0] != "glibc", reason="a glibc malloc setting")
+def test_keep_freed_memory_reuses_large_blocks():
+    # In fresh interpreters: the setting is the whole process's. With it, the second 64 MiB block reuses the first
+    # one's memory, already faulted in: fewer than 1% of its 16,384 pages fault again; without it, most do
+    def second_block_page_faults(setting: str) -> int:
+        command = [sys.executable, "-c", KEEP_FREED_MEMORY, setting]
+        return int(subprocess.run(command, capture_output=True, text=True, check=True).stdout)
+
+    assert second_block_page_faults("keep") < 164
+    assert second_block_page_faults("default") > 8_000
