@@ -80,6 +80,12 @@ def mean_std(values: Sequence[float], digits: int = 2) -> str:
     return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
 
 
+def seed_count(runs: Any) -> str:
+    """:return: ``"1 seed"``, ``"3 seeds"``: how many seeds a results frame (a ``seed`` column) holds, for legends"""
+    count = runs["seed"].nunique()
+    return f"{count} seed{'' if count == 1 else 's'}"
+
+
 def parse_budgets(items: Sequence[str]) -> dict[str, int]:
     """:return: ``{env id: budget}`` from command-line items ``ENV=N`` (``N`` may be written ``2e5``)"""
     return {env_id: int(float(n)) for env_id, n in (item.split("=", 1) for item in items)}

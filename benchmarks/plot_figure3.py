@@ -24,7 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, describe_machine, load_hyperparams, save_figure, warmup_overrides
+from common import REPO, RESULTS_DIR, describe_machine, load_hyperparams, save_figure, seed_count, warmup_overrides
 from figure3 import ALGOS, ENVS, METHODS, Run, run_folder, zoo_command
 
 LABELS = {name: method.label for name, method in METHODS.items()}
@@ -52,7 +52,7 @@ def plot_metric(summary: pd.DataFrame, metric: str, path: Path) -> None:
             if runs.empty:
                 continue
             stats = runs.groupby("timesteps")[metric].agg(["mean", "std"]).fillna(0.0)
-            (line,) = ax.plot(stats.index, stats["mean"], label=f"{LABELS[algo]} ({runs['seed'].nunique()} seeds)", marker=".")
+            (line,) = ax.plot(stats.index, stats["mean"], label=f"{LABELS[algo]} ({seed_count(runs)})", marker=".")
             ax.fill_between(
                 stats.index, stats["mean"] - stats["std"], stats["mean"] + stats["std"], color=line.get_color(), alpha=0.2
             )

@@ -17,7 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, print_table, save_figure
+from common import REPO, RESULTS_DIR, print_table, save_figure, seed_count
 
 LABELS = {
     "gcsl": "GCSL",
@@ -41,7 +41,7 @@ def plot(results: pd.DataFrame, path: Path) -> None:
             if runs.empty:
                 continue
             stats = runs.groupby("timesteps")[metric].agg(["mean", "std"]).fillna(0.0)
-            (line,) = ax.plot(stats.index, stats["mean"], marker=".", label=f"{name} ({runs['seed'].nunique()} seeds)")
+            (line,) = ax.plot(stats.index, stats["mean"], marker=".", label=f"{name} ({seed_count(runs)})")
             ax.fill_between(
                 stats.index, stats["mean"] - stats["std"], stats["mean"] + stats["std"], color=line.get_color(), alpha=0.2
             )
