@@ -11,6 +11,9 @@ per seed. The rows (``--methods``):
   gradient steps of ``train_offline`` on them (what the authors' unused ``pretrain_demos`` meant to do), then online
   with ``learning_starts=0`` and ``random_exploration_steps=0`` (it acts with the policy learned from the
   demonstrations from the first step);
+- ``gcsl_demos_random`` (not run unless named): the same, but online with ``gcsl.yml``'s warm-up kept (10,000 steps
+  of uniformly random actions added to the demonstrations, training from step 1,000): the other reading of "it simply
+  adds the expert data to the initial dataset" (paper, Section 5.4), where the initial dataset is the random phase's;
 - ``td3``: TD3-HER from scratch, ``zoo_hyperparams/td3.yml`` (the paper's relabeling and reward,
   ``sb3_gcsl.baselines.PaperHerReplayBuffer``);
 - ``td3_demos``: TD3-HER initialised as Appendix A.5 describes: goal-conditioned behaviour cloning of the
@@ -66,7 +69,8 @@ from common import (
 from resumable_train import checkpoint_path, train_resumably
 
 ENV_ID = "GoalPusher-v0"
-METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos")
+METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos", "gcsl_demos_random")
+DEFAULT_METHODS = METHODS[:4]
 COLUMNS = ("method", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds")
 # Demonstrations and uniform trajectories of seed S use seeds disjoint from training (S) and evaluation (1000 + S)
 DEMO_SEED_OFFSET = 2000
@@ -99,7 +103,8 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
     model_class = {"gcsl": GCSL, "td3": TD3}[algo]
     # Every setting that changes the training is in the folder's name: another command line trains another run
     name = f"{method}_s{seed}_n{args.timesteps}_e{args.eval_freq}"
-    if method.endswith("_demos"):
+    with_demos = "_demos" in method
+    if with_demos:
         name += f"_demos{args.demos}_pretrain{args.pretrain_steps}"
     state_dir = args.state_dir / name
 
@@ -107,8 +112,9 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
         start = time.time()
         kwargs = zoo_model_kwargs(algo, ENV_ID, args.timesteps)
         demos = []
-        if method.endswith("_demos"):
+        if with_demos:
             demos = rollout_episodes(gym.make(ENV_ID), PusherScriptedPolicy(), args.demos, seed=DEMO_SEED_OFFSET + seed)
+        if method in ("gcsl_demos", "td3_demos"):
             kwargs["learning_starts"] = 0  # train (and, for GCSL, act) on what the demonstrations taught from step 0
             if algo == "gcsl":
                 kwargs["random_exploration_steps"] = 0
@@ -218,7 +224,7 @@ def expert_rows(seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), choices=METHODS)
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--timesteps", type=int, default=100_000, help="online env steps per run")
     parser.add_argument("--eval-freq", type=int, default=10_000)

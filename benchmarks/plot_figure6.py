@@ -22,6 +22,7 @@ from common import REPO, RESULTS_DIR, print_table, save_figure, seed_count
 LABELS = {
     "gcsl": "GCSL",
     "gcsl_demos": "GCSL + demonstrations",
+    "gcsl_demos_random": "GCSL + demonstrations, random phase kept",
     "td3": "TD3-HER",
     "td3_demos": "TD3-HER + demonstrations (BC actor, PE critic)",
 }
