@@ -141,28 +141,41 @@ KEEP_FREED_MEMORY = """
 import resource
 import sys
 import torch as th
+from torch import nn
 from sb3_gcsl.common.memory import keep_freed_memory
 
-def page_faults():
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-    tensor = th.ones(16 * 2**20)  # 64 MiB: glibc's default malloc serves it with mmap and unmaps it on free
-    del tensor
-    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
-
+th.set_num_threads(1)
 if sys.argv[1] == "keep":
     assert keep_freed_memory()
-page_faults()
-print(page_faults())
+th.manual_seed(0)
+# Gradient steps of a conv encoder whose first feature map (512 x 16 x 40 x 40 floats, 52 MB) exceeds glibc's largest
+# mmap threshold (32 MiB), as at batch 256 with an observation and a goal image
+net = nn.Sequential(
+    nn.Conv2d(3, 16, 5, stride=2), nn.ReLU(), nn.Conv2d(16, 32, 3, stride=2), nn.ReLU(), nn.Flatten(),
+    nn.Linear(32 * 19 * 19, 8),
+)
+images = th.rand(512, 3, 84, 84)
+
+def step():
+    net.zero_grad()
+    net(images).square().mean().backward()
+
+for _ in range(3):  # warm-up
+    step()
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(5):
+    step()
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
 """
 
 
 @pytest.mark.skipif(sys.platform != "linux" or platform.libc_ver()[0] != "glibc", reason="a glibc malloc setting")
 def test_keep_freed_memory_reuses_large_blocks():
-    # In fresh interpreters: the setting is the whole process's. With it, the second 64 MiB block reuses the first
-    # one's memory, already faulted in: fewer than 1% of its 16,384 pages fault again; without it, most do
-    def second_block_page_faults(setting: str) -> int:
+    # In fresh interpreters: the setting is the whole process's. Without it, each step faults its large tensors' pages
+    # in again (about 570,000 page faults in 5 steps here); with it, the steps reuse memory already faulted in
+    # (0 to 20,000 here)
+    def page_faults(setting: str) -> int:
         command = [sys.executable, "-c", KEEP_FREED_MEMORY, setting]
         return int(subprocess.run(command, capture_output=True, text=True, check=True).stdout)
 
-    assert second_block_page_faults("keep") < 164
-    assert second_block_page_faults("default") > 8_000
+    assert 10 * page_faults("keep") < page_faults("default")
