@@ -461,19 +461,15 @@ def evaluation_row(
     return row
 
 
-def evaluate_checkpoint(
-    algo: str, path: Path, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES
-) -> tuple[int, dict[str, Any]]:
+def load_checkpoint(algo: str, path: Path, env_id: str, seed: int) -> tuple[Any, Any | None]:
     """
-    Load a model saved by the zoo (any zoo algorithm, ``gcsl`` through sb3_gcsl's import hook) and evaluate it
-    with :func:`evaluate_model`'s protocol.
+    Load a model saved by the zoo (any zoo algorithm, ``gcsl`` through sb3_gcsl's import hook) for evaluation.
 
     :param algo: zoo algorithm name
     :param path: the ``.zip`` file
     :param env_id: env id
     :param seed: training seed
-    :param n_eval_episodes: episodes
-    :return: the model's ``num_timesteps`` and ``evaluate_goal_policy``'s result
+    :return: the model and the ``VecNormalize`` statistics saved next to it (None if there are none)
     """
     from rl_zoo3.utils import ALGOS
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
@@ -486,6 +482,23 @@ def evaluate_checkpoint(
         env.close()
     statistics = vec_normalize_path(path)
     normalization = VecNormalize.load(str(statistics), DummyVecEnv([lambda: env])) if statistics.is_file() else None
+    return model, normalization
+
+
+def evaluate_checkpoint(
+    algo: str, path: Path, env_id: str, seed: int, n_eval_episodes: int = EVAL_EPISODES
+) -> tuple[int, dict[str, Any]]:
+    """
+    Load a model with :func:`load_checkpoint` and evaluate it with :func:`evaluate_model`'s protocol.
+
+    :param algo: zoo algorithm name
+    :param path: the ``.zip`` file
+    :param env_id: env id
+    :param seed: training seed
+    :param n_eval_episodes: episodes
+    :return: the model's ``num_timesteps`` and ``evaluate_goal_policy``'s result
+    """
+    model, normalization = load_checkpoint(algo, path, env_id, seed)
     return model.num_timesteps, evaluate_model(model, env_id, seed, n_eval_episodes, normalization)
 
 
