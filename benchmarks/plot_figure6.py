@@ -2,9 +2,12 @@
 Plot the Figure 6 benchmark (``benchmarks/figure6.py``): success rate and final distance against env steps, mean over
 seeds (line) and standard deviation (shaded), one line per method, the scripted expert as a dashed line. Prints, per
 method, the evaluation at step 0 (after the initialisation), the lowest later one and the last one (mean +- std over
-seeds): the paper's claim is that TD3-HER first drops below its behaviour-cloned start and GCSL does not::
+seeds): the paper's claim is that TD3-HER first drops below its behaviour-cloned start and GCSL does not; then the
+success rate at ``--steps`` and its mean over all evaluations after step 0 (how fast a method learns, as one number;
+mean +- std over seeds)::
 
-    python benchmarks/plot_figure6.py [--csv benchmarks/results/figure6.csv] [--output docs/figures/figure6.png]
+    python benchmarks/plot_figure6.py [--csv benchmarks/results/figure6.csv] [--output docs/figures/figure6.png] \
+        [--steps 10000 30000 50000 100000]
 
 The CSV keeps the runs of every ``figure6.py`` budget; the plot shows one (``--budget``, default the largest).
 """
@@ -80,11 +83,29 @@ def summary_rows(results: pd.DataFrame) -> list[dict[str, str]]:
     return rows
 
 
+def steps_rows(results: pd.DataFrame, steps: list[int]) -> list[dict[str, str]]:
+    """:return: per method, the success rate at ``steps`` and its mean over the evaluations after step 0"""
+    rows = []
+    for method, name in LABELS.items():
+        runs = results[results["method"] == method]
+        if runs.empty:
+            continue
+        row = {"method": name, "seeds": str(runs["seed"].nunique())}
+        for step in steps:
+            at_step = runs.loc[runs["timesteps"] == step, "success_rate"]
+            row[f"{step:,}"] = f"{at_step.mean():.2f} ± {at_step.std(ddof=0):.2f}" if len(at_step) else "-"
+        per_seed = runs[runs["timesteps"] > 0].groupby("seed")["success_rate"].mean()
+        row["mean after step 0"] = f"{per_seed.mean():.2f} ± {per_seed.std(ddof=0):.2f}"
+        rows.append(row)
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "figure6.csv")
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "figure6.png")
     parser.add_argument("--budget", type=int, help="the runs' env steps (default: the largest in the CSV)")
+    parser.add_argument("--steps", type=int, nargs="+", default=[10_000, 30_000, 50_000, 100_000], help="table columns")
     args = parser.parse_args()
     results = pd.read_csv(args.csv)
     budget = args.budget or results["budget"].max()
@@ -93,6 +114,8 @@ def main() -> None:
         parser.error(f"{args.csv} has no runs with budget {budget}")
     plot(results, args.output)
     print_table(summary_rows(results), ["method", "seeds", "start (step 0)", "lowest later", "last"])
+    rows = steps_rows(results, args.steps)
+    print_table(rows, list(rows[0]))
     print(f"Wrote {args.output}")
 
 
