@@ -4,12 +4,20 @@ The paper's baselines where they differ from what SB3 ships.
 :class:`PaperHerReplayBuffer` is the goal relabeling of the paper's TD3-HER baseline (Appendix A.2), for SB3's
 off-policy algorithms (``TD3("MultiInputPolicy", env, replay_buffer_class=PaperHerReplayBuffer)``) and the zoo
 (``zoo_hyperparams/td3.yml``).
+
+:class:`ActionPenaltyCallback` (or :func:`add_action_penalty`) adds the quadratic action penalty of OpenAI's HER
+implementation (``action_l2``) to the actor loss of SB3's ``TD3`` or ``DDPG``: a guard against the actor's tanh
+saturating at the bounds of the action space, which the paper does not mention (docs/RESULTS.md, Figure 6, measures
+the saturation on GoalPusher-v0).
 """
+
+from typing import Any
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3 import HerReplayBuffer
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
@@ -170,3 +178,78 @@ class PaperHerReplayBuffer(HerReplayBuffer):
         goal_in_episode = np.random.randint(index_in_episode[future] + 1, ep_length[future])
         goal_indices[future] = (ep_start[future] + goal_in_episode) % self.buffer_size
         return relabels, goal_indices
+
+
+class ActionL2Penalty(th.nn.Module):
+    """
+    The identity on a deterministic actor's actions, whose backward pass adds the gradient of
+    ``weight * mean(actions ** 2)`` (mean over the batch and the action dimensions; the actions are the tanh outputs,
+    in [-1, 1]) to the gradient of whatever loss they feed: for SB3's ``TD3`` and ``DDPG``, only the actor loss, the
+    one loss computed with gradients through the actor. The logged ``train/actor_loss`` leaves the penalty out.
+
+    :param weight: the penalty's weight (OpenAI's HER: ``action_l2 = 1`` for its 0/-1 rewards, whose Q-values span
+        about -1 / (1 - gamma) to 0; the paper's TD3-HER reward gives Q-values in [0, 1], so a comparable weight
+        is about 1 - gamma as large)
+    """
+
+    def __init__(self, weight: float) -> None:
+        super().__init__()
+        self.weight = weight
+
+    def forward(self, actions: th.Tensor) -> th.Tensor:
+        if actions.requires_grad and self.weight > 0:
+            penalty_gradient = (2 * self.weight / actions.numel()) * actions.detach()
+            actions.register_hook(lambda gradient: gradient + penalty_gradient)
+        return actions
+
+    def extra_repr(self) -> str:
+        return f"weight={self.weight}"
+
+
+def checked_weight(weight: Any) -> float:
+    """:return: ``weight`` as a float; ValueError unless it is a finite number >= 0"""
+    if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not np.isfinite(weight) or weight < 0:
+        raise ValueError(f"The action penalty's weight must be a finite number >= 0, got {weight!r}")
+    return float(weight)
+
+
+def add_action_penalty(model: Any, weight: float) -> None:
+    """
+    Add :class:`ActionL2Penalty` to the actor of a ``TD3`` or ``DDPG`` model, at the end of ``model.actor.mu`` (after
+    its tanh); a second call sets the weight of the first one. It holds no parameters, so saved models load with or
+    without it; a loaded model trains without it until it is added again.
+
+    :param model: a ``TD3`` or ``DDPG`` model
+    :param weight: the penalty's weight (non-negative)
+    """
+    weight = checked_weight(weight)
+    actor = getattr(getattr(model, "actor", None), "mu", None)
+    if not isinstance(actor, th.nn.Sequential):
+        raise TypeError(
+            f"add_action_penalty needs a TD3 or DDPG model (an actor with a `mu` network), got {type(model).__name__}"
+        )
+    penalties = [module for module in actor if isinstance(module, ActionL2Penalty)]
+    if penalties:
+        penalties[0].weight = weight
+    else:
+        actor.append(ActionL2Penalty(weight))
+
+
+class ActionPenaltyCallback(BaseCallback):
+    """
+    :func:`add_action_penalty` at the start of every ``learn``, so that it also works from the zoo's hyperparameter
+    files (``callback: {sb3_gcsl.baselines.ActionPenaltyCallback: {weight: 0.02}}``) and for loaded models.
+
+    :param weight: the penalty's weight (:class:`ActionL2Penalty`)
+    :param verbose: SB3's verbosity
+    """
+
+    def __init__(self, weight: float, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        self.weight = checked_weight(weight)
+
+    def _on_training_start(self) -> None:
+        add_action_penalty(self.model, self.weight)
+
+    def _on_step(self) -> bool:
+        return True

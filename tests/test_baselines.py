@@ -7,12 +7,21 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 import yaml
 from gymnasium import spaces
 from stable_baselines3 import TD3, HerReplayBuffer
 
 import sb3_gcsl.envs  # noqa: F401  (registers GoalFourRooms-v0)
-from sb3_gcsl.baselines import FUTURE_GOAL, NEXT_GOAL, ORIGINAL_GOAL, PaperHerReplayBuffer
+from sb3_gcsl.baselines import (
+    FUTURE_GOAL,
+    NEXT_GOAL,
+    ORIGINAL_GOAL,
+    ActionL2Penalty,
+    ActionPenaltyCallback,
+    PaperHerReplayBuffer,
+    add_action_penalty,
+)
 from sb3_gcsl.envs.wrappers import IndicatorReward
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "zoo_hyperparams"
@@ -281,3 +290,75 @@ def test_trpo_yml_gives_trpo_the_indicator_reward():
         assert isinstance(wrapped, IndicatorReward), env_id
     env = get_wrapper_class(conf["GoalFourRooms-v0"])(gym.make("GoalFourRooms-v0"))
     assert all(reward == float(success) for reward, _, success in _rollout_rewards(env, 100))
+
+
+def _small_td3(**kwargs) -> TD3:
+    return TD3(
+        "MultiInputPolicy", gym.make("GoalFourRooms-v0"), buffer_size=1_000, policy_kwargs=dict(net_arch=[32]), **kwargs
+    )
+
+
+def test_action_penalty_adds_the_gradient_of_the_mean_squared_action():
+    model, weight = _small_td3(seed=0), 0.3
+    spaces_ = model.observation_space.spaces
+    observations = {key: th.as_tensor(np.stack([space.sample() for _ in range(16)])) for key, space in spaces_.items()}
+
+    def actor_gradients(penalty_in_loss: bool) -> list[th.Tensor]:
+        model.actor.zero_grad()
+        actions = model.actor(observations)
+        loss = -model.critic.q1_forward(observations, actions).mean()
+        if penalty_in_loss:
+            loss = loss + weight * (actions**2).mean()
+        loss.backward()
+        return [parameter.grad.clone() for parameter in model.actor.parameters()]
+
+    expected, actions = actor_gradients(penalty_in_loss=True), model.actor(observations).detach()
+    add_action_penalty(model, weight)
+    for got, want in zip(actor_gradients(penalty_in_loss=False), expected, strict=True):
+        th.testing.assert_close(got, want)
+    th.testing.assert_close(model.actor(observations), actions)  # the actions themselves do not change
+
+
+def test_action_penalty_callback_adds_one_penalty_and_models_save_and_load(tmp_path):
+    model = _small_td3(learning_starts=50, batch_size=32, seed=0)
+    model.learn(100, callback=ActionPenaltyCallback(0.02))
+    model.learn(100, callback=ActionPenaltyCallback(0.05), reset_num_timesteps=False)
+    penalties = [module for module in model.actor.mu if isinstance(module, ActionL2Penalty)]
+    assert len(penalties) == 1 and penalties[0].weight == 0.05
+    model.save(tmp_path / "td3")
+    loaded = TD3.load(tmp_path / "td3", env=gym.make("GoalFourRooms-v0"))  # the penalty holds no parameters
+    obs = model.observation_space.sample()
+    assert np.array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+
+
+@pytest.mark.parametrize("weight", [-1.0, float("nan"), float("inf"), "0.1", True, None])
+def test_action_penalty_bad_weight(weight):
+    with pytest.raises(ValueError, match="weight must be a finite number >= 0"):
+        ActionPenaltyCallback(weight)
+    with pytest.raises(ValueError, match="weight must be a finite number >= 0"):
+        add_action_penalty(_small_td3(), weight)
+
+
+def test_action_penalty_needs_a_deterministic_actor():
+    from sb3_gcsl import GCSL
+
+    with pytest.raises(TypeError, match="needs a TD3 or DDPG model"):
+        add_action_penalty(GCSL("MultiInputPolicy", "GoalFourRooms-v0"), 0.02)
+
+
+def test_zoo_runs_td3_with_the_action_penalty_callback(tmp_path):
+    with open(CONF_DIR / "td3.yml") as conf_file:
+        entry = yaml.safe_load(conf_file)["GoalFourRooms-v0"]
+    entry.update(callback={"sb3_gcsl.baselines.ActionPenaltyCallback": {"weight": 0.02}}, learning_starts=100, batch_size=32)
+    (tmp_path / "td3_penalty.yml").write_text(yaml.safe_dump({"GoalFourRooms-v0": entry}))
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "td3", "--env", "GoalFourRooms-v0", "--gym-packages",
+        "sb3_gcsl.envs", "-conf", "td3_penalty.yml", "-n", "200", "--seed", "0", "--num-threads", "1", "--eval-freq", "-1",
+    ]  # fmt: skip
+    result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert "ActionPenaltyCallback" in result.stdout  # the zoo prints the hyperparameters it uses
+    model = TD3.load(
+        tmp_path / "logs" / "td3" / "GoalFourRooms-v0_1" / "GoalFourRooms-v0.zip", env=gym.make("GoalFourRooms-v0")
+    )
+    assert model.num_timesteps == 200
