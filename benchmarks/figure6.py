@@ -21,7 +21,11 @@ per seed. The rows (``--methods``):
   goals relabeled as GCSL's, from later states of the same episode), 200 trajectories of uniformly random actions
   (as many as demonstrations; not counted in the env steps of the x-axis), ``--pretrain-steps`` steps of policy
   evaluation of the behaviour-cloned actor on all of them for the critics (TD targets with the fixed actor, relabeled
-  as TD3-HER's buffer does), then TD3-HER with ``learning_starts=0`` and both kinds of data in its buffer.
+  as TD3-HER's buffer does), then TD3-HER with ``learning_starts=0`` and both kinds of data in its buffer;
+- ``td3_l2`` and ``td3_demos_l2`` (not run unless named): ``td3`` and ``td3_demos`` with OpenAI HER's quadratic
+  action penalty on the actor during the online phase (``sb3_gcsl.baselines.add_action_penalty``, weight
+  ``--action-penalty``), a guard against the actor's tanh saturating at the action bounds, which the paper does not
+  mention (``benchmarks/action_saturation.py`` measures it).
 
 Every run is evaluated at step 0 (after the initialisation) and every ``--eval-freq`` env steps with the paper's
 protocol (``common.evaluate_checkpoint``: 50 greedy episodes, the same goals for every method and checkpoint of a
@@ -69,7 +73,7 @@ from common import (
 from resumable_train import checkpoint_path, train_resumably
 
 ENV_ID = "GoalPusher-v0"
-METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos", "gcsl_demos_random")
+METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos", "gcsl_demos_random", "td3_l2", "td3_demos_l2")
 DEFAULT_METHODS = METHODS[:4]
 COLUMNS = ("method", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds")
 # Demonstrations and uniform trajectories of seed S use seeds disjoint from training (S) and evaluation (1000 + S)
@@ -95,6 +99,7 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
 
     import sb3_gcsl.envs  # noqa: F401
     from sb3_gcsl import GCSL
+    from sb3_gcsl.baselines import add_action_penalty
     from sb3_gcsl.demonstrations import rollout_episodes
     from sb3_gcsl.envs.scripted import PusherScriptedPolicy
 
@@ -106,7 +111,15 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
     with_demos = "_demos" in method
     if with_demos:
         name += f"_demos{args.demos}_pretrain{args.pretrain_steps}"
+    penalised = method.endswith("_l2")
+    if penalised:
+        name += f"_penalty{args.action_penalty}"
     state_dir = args.state_dir / name
+
+    def with_penalty(model: Any) -> Any:
+        if penalised:  # holds no parameters: added again to every loaded model
+            add_action_penalty(model, args.action_penalty)
+        return model
 
     def make_model() -> Any:
         start = time.time()
@@ -114,7 +127,7 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
         demos = []
         if with_demos:
             demos = rollout_episodes(gym.make(ENV_ID), PusherScriptedPolicy(), args.demos, seed=DEMO_SEED_OFFSET + seed)
-        if method in ("gcsl_demos", "td3_demos"):
+        if method.removesuffix("_l2") in ("gcsl_demos", "td3_demos"):
             kwargs["learning_starts"] = 0  # train (and, for GCSL, act) on what the demonstrations taught from step 0
             if algo == "gcsl":
                 kwargs["random_exploration_steps"] = 0
@@ -129,7 +142,7 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
         path.parent.mkdir(parents=True, exist_ok=True)
         write_json({"wall_seconds": time.time() - start}, path.with_suffix(".json"))
         model.save(path)
-        return model
+        return with_penalty(model)
 
     train_resumably(
         state_dir,
@@ -137,7 +150,7 @@ def run(method: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]
         args.eval_freq,
         seed,
         make_model,
-        load_model=lambda path: model_class.load(path, env=gym.make(ENV_ID), device="cpu"),
+        load_model=lambda path: with_penalty(model_class.load(path, env=gym.make(ENV_ID), device="cpu")),
     )
     steps = [*range(0, args.timesteps + 1, args.eval_freq)]
     if args.timesteps % args.eval_freq:
@@ -231,6 +244,9 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
     parser.add_argument("--demos", type=int, default=200, help="expert episodes (the paper: 200)")
     parser.add_argument("--pretrain-steps", type=int, default=5_000, help="gradient steps of each initialisation phase")
+    parser.add_argument(
+        "--action-penalty", type=float, default=0.05, help="weight of the action penalty of td3_l2 and td3_demos_l2"
+    )
     parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure6.csv")
     parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")

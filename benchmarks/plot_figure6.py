@@ -28,6 +28,8 @@ LABELS = {
     "gcsl_demos_random": "GCSL + demonstrations, random phase kept",
     "td3": "TD3-HER",
     "td3_demos": "TD3-HER + demonstrations (BC actor, PE critic)",
+    "td3_l2": "TD3-HER, action penalty",
+    "td3_demos_l2": "TD3-HER + demonstrations, action penalty",
 }
 METRICS = {"success_rate": "success rate", "final_distance": "final distance to the goal (lower is better)"}
 

@@ -90,3 +90,30 @@ def test_a_stopped_run_resumes_after_its_initialisation(tmp_path: Path, monkeypa
     assert [row["timesteps"] for row in rows] == [0, 100, 200, 300]
     assert GCSL.load(resumable_train.checkpoint_path(state_dir, 300)).num_timesteps == 300
     assert figure6.run("gcsl_demos", 0, args) == rows  # a finished run is not trained again, only evaluated
+
+
+def test_penalised_rows_train_with_the_action_penalty_after_a_resume(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, interrupt_training
+):
+    from sb3_gcsl.baselines import ActionL2Penalty
+
+    args = argparse.Namespace(
+        timesteps=200, eval_freq=100, demos=2, pretrain_steps=5, eval_episodes=2, state_dir=tmp_path, action_penalty=0.3
+    )
+    penalties = []  # the penalty weights of the actor at the start of every training segment
+    learn = TD3.learn
+    monkeypatch.setattr(
+        TD3,
+        "learn",
+        lambda self, *a, **k: (
+            penalties.append([m.weight for m in self.actor.mu if isinstance(m, ActionL2Penalty)]) or learn(self, *a, **k)
+        ),
+    )
+    interrupt_training(150)
+    with pytest.raises(KeyboardInterrupt):
+        figure6.run("td3_demos_l2", 0, args)
+    interrupt_training(None)
+    rows = figure6.run("td3_demos_l2", 0, args)
+    assert penalties == [[0.3], [0.3]] and [row["timesteps"] for row in rows] == [0, 100, 200]
+    (state_dir,) = tmp_path.iterdir()
+    assert state_dir.name == "td3_demos_l2_s0_n200_e100_demos2_pretrain5_penalty0.3"
