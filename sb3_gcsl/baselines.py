@@ -11,6 +11,7 @@ saturating at the bounds of the action space, which the paper does not mention (
 the saturation on GoalPusher-v0).
 """
 
+from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -208,7 +209,7 @@ class ActionL2Penalty(th.nn.Module):
 
 def checked_weight(weight: Any) -> float:
     """:return: ``weight`` as a float; ValueError unless it is a finite number >= 0"""
-    if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not np.isfinite(weight) or weight < 0:
+    if isinstance(weight, bool) or not isinstance(weight, Real) or not np.isfinite(weight) or weight < 0:
         raise ValueError(f"The action penalty's weight must be a finite number >= 0, got {weight!r}")
     return float(weight)
 
@@ -238,7 +239,7 @@ def add_action_penalty(model: Any, weight: float) -> None:
 class ActionPenaltyCallback(BaseCallback):
     """
     :func:`add_action_penalty` at the start of every ``learn``, so that it also works from the zoo's hyperparameter
-    files (``callback: {sb3_gcsl.baselines.ActionPenaltyCallback: {weight: 0.02}}``) and for loaded models.
+    files (``callback: {sb3_gcsl.baselines.ActionPenaltyCallback: {weight: 0.05}}``) and for loaded models.
 
     :param weight: the penalty's weight (:class:`ActionL2Penalty`)
     :param verbose: SB3's verbosity

@@ -321,7 +321,7 @@ def test_action_penalty_adds_the_gradient_of_the_mean_squared_action():
 
 def test_action_penalty_callback_adds_one_penalty_and_models_save_and_load(tmp_path):
     model = _small_td3(learning_starts=50, batch_size=32, seed=0)
-    model.learn(100, callback=ActionPenaltyCallback(0.02))
+    model.learn(100, callback=ActionPenaltyCallback(np.float32(0.02)))  # numpy numbers are numbers too
     model.learn(100, callback=ActionPenaltyCallback(0.05), reset_num_timesteps=False)
     penalties = [module for module in model.actor.mu if isinstance(module, ActionL2Penalty)]
     assert len(penalties) == 1 and penalties[0].weight == 0.05
