@@ -4,10 +4,10 @@ seeds (line) and standard deviation (shaded), one line per method, the scripted 
 method, the evaluation at step 0 (after the initialisation), the lowest later one and the last one (mean +- std over
 seeds): the paper's claim is that TD3-HER first drops below its behaviour-cloned start and GCSL does not; then the
 success rate at ``--steps`` and its mean over all evaluations after step 0 (how fast a method learns, as one number;
-mean +- std over seeds)::
+mean +- std over seeds); with ``--per-seed``, also every run's success rate at every evaluation::
 
     python benchmarks/plot_figure6.py [--csv benchmarks/results/figure6.csv] [--output docs/figures/figure6.png] \
-        [--steps 10000 30000 50000 100000]
+        [--steps 10000 30000 50000 100000] [--per-seed]
 
 The CSV keeps the runs of every ``figure6.py`` budget; the plot shows one (``--budget``, default the largest).
 """
@@ -102,11 +102,29 @@ def steps_rows(results: pd.DataFrame, steps: list[int]) -> list[dict[str, str]]:
     return rows
 
 
+def step_label(step: int) -> str:
+    """:return: ``"10k"`` for 10,000 steps, the number itself where it is not a multiple of 1,000"""
+    return f"{step // 1000}k" if step % 1000 == 0 and step else str(step)
+
+
+def per_seed_rows(results: pd.DataFrame) -> list[dict[str, str]]:
+    """:return: per method and seed, the success rate at every evaluation (columns: ``step_label``)"""
+    rows = []
+    for method, name in LABELS.items():
+        for seed, run in results[results["method"] == method].groupby("seed"):
+            success = run.set_index("timesteps")["success_rate"].sort_index()
+            rows.append(
+                {"method": name, "seed": str(seed), **{step_label(step): f"{value:.2f}" for step, value in success.items()}}
+            )
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "figure6.csv")
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "figure6.png")
     parser.add_argument("--budget", type=int, help="the runs' env steps (default: the largest in the CSV)")
+    parser.add_argument("--per-seed", action="store_true", help="also print every run's success at every evaluation")
     parser.add_argument("--steps", type=int, nargs="+", default=[10_000, 30_000, 50_000, 100_000], help="table columns")
     args = parser.parse_args()
     results = pd.read_csv(args.csv)
@@ -118,6 +136,9 @@ def main() -> None:
     print_table(summary_rows(results), ["method", "seeds", "start (step 0)", "lowest later", "last"])
     rows = steps_rows(results, args.steps)
     print_table(rows, list(rows[0]))
+    if args.per_seed:
+        rows = per_seed_rows(results)
+        print_table(rows, list(dict.fromkeys(key for row in rows for key in row)))
     print(f"Wrote {args.output}")
 
 

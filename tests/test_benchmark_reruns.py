@@ -54,9 +54,10 @@ def test_figure6_rerun_skips_finished_runs(tmp_path):
     assert set(pd.read_csv(output)["budget"]) == {100, 150}
     plot = ["--csv", str(output), "--output", str(tmp_path / "figure6.png")]
     assert "(step 150) |" in run_script("plot_figure6.py", *plot)
-    printed = run_script("plot_figure6.py", *plot, "--budget", "100", "--steps", "50", "100")
+    printed = run_script("plot_figure6.py", *plot, "--budget", "100", "--steps", "50", "100", "--per-seed")
     assert "(step 100) |" in printed
     success = rows.loc[rows["method"] == "gcsl"].set_index("timesteps")["success_rate"]
     # the steps table: success at 50 and 100 steps and its mean after step 0, over the one seed
     cells = [f"{value:.2f} ± 0.00" for value in (success[50], success[100], success[[50, 100]].mean())]
     assert "| GCSL | 1 | " + " | ".join(cells) + " |" in printed
+    assert "| GCSL | 0 | " + " | ".join(f"{value:.2f}" for value in success) + " |" in printed  # --per-seed
