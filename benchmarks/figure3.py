@@ -26,7 +26,8 @@ over all the segments of an interrupted run (zoo start-up included, evaluation e
 
 Stopping and rerunning: a run stopped at any point (Ctrl-C, SIGKILL, a lost machine) resumes from its last resume
 point when the same command is rerun, and ends with the same number of steps; finished runs (their evaluations are in
-``LOG_FOLDER/.../evaluations.json``) are neither trained nor evaluated again. ``summary.csv`` only gains rows: each
+``LOG_FOLDER/.../evaluations.json``, or all their evaluations are rows of ``summary.csv``, as in a fresh checkout
+whose git-ignored log folder is gone) are neither trained nor evaluated again. ``summary.csv`` only gains rows: each
 finished run's rows are merged into it (one row per algo, env, seed, budget and evaluation step; rows already there are
 kept as they are), and the file is replaced atomically. Two commands may share runs: the second waits for a run the
 first is training (a lock per run folder), then takes its rows; ``--first-seed`` splits the seeds between commands::
@@ -306,6 +307,33 @@ def _row_order(row: dict[str, Any]) -> tuple[Any, ...]:
     return algo_order, row["algo"], env_order, row["env"], *(int(row.get(column) or 0) for column in ROW_KEY[2:])
 
 
+def read_summary(path: Path) -> list[dict[str, str]]:
+    """
+    :param path: a ``summary.csv`` file
+    :return: its rows (none if the file is missing)
+    """
+    if not path.is_file():
+        return []
+    with open(path, newline="") as file:
+        return list(csv.DictReader(file))
+
+
+def in_summary(run: Run, eval_freq: int, rows: list[dict[str, str]]) -> bool:
+    """
+    :param run: the run
+    :param eval_freq: checkpoint frequency in env steps
+    :param rows: the rows of ``summary.csv``
+    :return: whether ``rows`` hold every evaluation of the finished run (one per ``eval_freq`` steps, and the final
+        model's when the budget is not a multiple of ``eval_freq``), so that it need not be trained again even where
+        its log folder is gone (a fresh checkout, another machine)
+    """
+    key = (run.algo, run.env_id, str(run.seed), str(run.timesteps))
+    steps = {int(row["timesteps"]) for row in rows if _row_key(row)[:4] == key}
+    last_checkpoint = run.timesteps - run.timesteps % eval_freq
+    expected = set(range(eval_freq, last_checkpoint + 1, eval_freq))
+    return expected <= steps and (last_checkpoint == run.timesteps or max(steps) > last_checkpoint)
+
+
 def merge_summary(rows: list[dict[str, Any]], path: Path) -> int:
     """
     Add the rows that ``path`` does not have yet (by :data:`ROW_KEY`); the file's own rows stay as they are. The file
@@ -315,10 +343,7 @@ def merge_summary(rows: list[dict[str, Any]], path: Path) -> int:
     :param path: the CSV file (created if missing)
     :return: the number of rows added
     """
-    existing = []
-    if path.is_file():
-        with open(path, newline="") as file:
-            existing = list(csv.DictReader(file))
+    existing = read_summary(path)
     keys = {_row_key(row) for row in existing}
     added = [row for row in rows if _row_key(row) not in keys]
     if added or not path.is_file():
@@ -394,6 +419,10 @@ def main() -> None:
 
     runs = plan_runs(args.algos, args.envs, list(range(args.first_seed, args.first_seed + args.seeds)), args.timesteps)
     log_folder = args.log_folder.resolve()
+    summary = read_summary(args.output)
+    for run in [run for run in runs if in_summary(run, args.eval_freq, summary)]:
+        print(f"in {args.output} already: {run.algo} {run.env_id} seed {run.seed} ({run.timesteps} steps)", flush=True)
+        runs.remove(run)
     for run in runs:
         try:
             check_settings(run, args.eval_freq, log_folder)

@@ -1,11 +1,13 @@
 """
 ``benchmarks/figure3.py`` stopped by SIGKILL resumes from its last resume point when the same command is rerun, ends
-with the same number of steps, and does not redo finished runs; ``summary.csv`` only gains rows.
+with the same number of steps, and does not redo finished runs (nor those whose rows ``summary.csv`` has);
+``summary.csv`` only gains rows.
 """
 
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -71,6 +73,13 @@ def test_resume_after_sigkill(tmp_path):
     before = summary.read_text()
     subprocess.run(_figure3(tmp_path), cwd=ROOT, check=True, capture_output=True, timeout=900)
     assert not (tmp_path / "logs" / RUN / "train_3.log").exists()
+    assert summary.read_text() == before
+
+    # Nor is it when only summary.csv remembers it (a fresh checkout: the git-ignored log folder is gone)
+    shutil.rmtree(tmp_path / "logs")
+    result = subprocess.run(_figure3(tmp_path), cwd=ROOT, check=True, capture_output=True, text=True, timeout=900)
+    assert f"already: gcsl GoalFourRooms-v0 seed 0 ({BUDGET} steps)" in result.stdout
+    assert not (tmp_path / "logs" / RUN).exists()
     assert summary.read_text() == before
 
 
