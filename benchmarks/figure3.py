@@ -72,6 +72,7 @@ from common import (
     EVAL_EPISODES,
     REPO,
     RESULTS_DIR,
+    describe_machine,
     evaluate_checkpoint,
     load_hyperparams,
     read_json,
@@ -111,7 +112,12 @@ ALGOS = tuple(METHODS)
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0", "GoalLunarLander-v0")
 # The gymnasium-robotics entries of the files, trained the same way when named in --envs (not part of Figure 3's plot)
 ROBOTICS_ENVS = ("FetchReach-v4", "FetchPush-v4", "PointMaze_UMaze-v3", "PointMaze_Medium-v3")
-SUMMARY_COLUMNS = ("algo", "env", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds")
+DEFAULT_EVAL_FREQ = 10_000  # as the paper's curves
+# machine: the CPU model and core count of the machine that trained and evaluated the run (empty in rows from before
+# the column was added)
+SUMMARY_COLUMNS = (
+    "algo", "env", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds", "machine"
+)  # fmt: skip
 # One summary row per evaluation of a run
 ROW_KEY = ("algo", "env", "seed", "budget", "timesteps")
 # Files of a run's folder: its settings, the runner's state folder, the evaluations of a finished run
@@ -291,6 +297,7 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
                     "success_rate": round(result["success_rate"], 4),
                     "final_distance": round(result["final_distance"], 4),
                     "wall_seconds": round(wall_seconds, 1),
+                    "machine": describe_machine(),
                 }
             )
         write_json(rows, folder / EVALUATIONS_FILE)
@@ -403,7 +410,7 @@ def main() -> None:
         help="seeds FIRST, ..., FIRST + N - 1 (to split seeds between commands)",
     )
     parser.add_argument("--timesteps", type=int, help="budget of every run (default: the files' n_timesteps)")
-    parser.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every this many env steps")
+    parser.add_argument("--eval-freq", type=int, default=DEFAULT_EVAL_FREQ, help="evaluate every this many env steps")
     parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="greedy episodes per evaluation")
     parser.add_argument("--algos", nargs="+", default=list(ALGOS), choices=ALGOS, help="rows: zoo_hyperparams/ALGO.yml")
     parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS + ROBOTICS_ENVS)

@@ -1,7 +1,8 @@
 """
 Plot the Figure 3 benchmark (``benchmarks/figure3.py``) and write its table into ``docs/RESULTS.md``.
 
-Reads ``benchmarks/results/summary.csv`` (for each algorithm and env, the runs of its largest budget) and draws, like
+Reads ``benchmarks/results/summary.csv`` (for each algorithm and env, the runs of its largest budget among
+``--budgets``, all budgets by default) and draws, like
 the paper's Figure 3, the mean over seeds (line) and the standard deviation (shaded) against env steps, one panel per
 env and one line per algorithm:
 ``docs/figures/figure3_success.png`` (success rate) and ``docs/figures/figure3_distance.png`` (final distance to
@@ -9,9 +10,12 @@ the goal). In ``docs/RESULTS.md`` it replaces the text between the ``<!-- figure
 ``<!-- figure3:end -->`` markers (or appends it, markers included) with the table of the last evaluation of each
 run (mean +- std over seeds), the wall-clock time, the machine (``/proc/cpuinfo``, ``nproc``), the budget and the
 commands (the budget and the evaluation interval are read from ``summary.csv``: the steps of the last and of the first
-evaluation); the rest of the file is left as written::
+evaluation); the rest of the file is left as written. ``--tag NAME`` writes another section of the same kind,
+between ``<!-- figure3-NAME:begin -->`` and ``<!-- figure3-NAME:end -->``, with the figures
+``figure3_NAME_success.png`` and ``figure3_NAME_distance.png``. The 15,000-step benchmark and the paper's budgets::
 
-    python benchmarks/plot_figure3.py
+    python benchmarks/plot_figure3.py --budgets 15000
+    python benchmarks/plot_figure3.py --budgets 200000 1000000 --tag paper
 """
 
 import argparse
@@ -24,8 +28,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, describe_machine, load_hyperparams, save_figure, seed_count, warmup_overrides
-from figure3 import ALGOS, ENVS, METHODS, Run, run_folder, zoo_command
+from common import REPO, RESULTS_DIR, load_hyperparams, save_figure, seed_count, warmup_overrides
+from figure3 import ALGOS, DEFAULT_EVAL_FREQ, ENVS, METHODS, SUMMARY_COLUMNS, Run, run_folder, zoo_command
 
 LABELS = {name: method.label for name, method in METHODS.items()}
 # summary column -> (axis label, PNG name suffix)
@@ -33,7 +37,19 @@ METRICS = {
     "success_rate": ("success rate", "success"),
     "final_distance": ("final distance to the goal (lower is better)", "distance"),
 }
-BEGIN, END = "<!-- figure3:begin -->", "<!-- figure3:end -->"
+# The machine of rows written before summary.csv had the column
+UNRECORDED = "not recorded (runs from before summary.csv's machine column)"
+
+
+def markers(tag: str | None) -> tuple[str, str]:
+    """:return: the begin and end markers of the section ``tag`` (``None``: the first section) in docs/RESULTS.md"""
+    name = "figure3" if tag is None else f"figure3-{tag}"
+    return f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+
+
+def figure_name(tag: str | None, suffix: str) -> str:
+    """:return: the PNG file name of one metric's figure (``suffix``) of the section ``tag``"""
+    return f"figure3_{suffix}.png" if tag is None else f"figure3_{tag}_{suffix}.png"
 
 
 def plot_metric(summary: pd.DataFrame, metric: str, path: Path) -> None:
@@ -74,15 +90,56 @@ def mean_std(values: pd.Series, digits: int) -> str:
     return f"{values.mean():.{digits}f} ± {values.std(ddof=0):.{digits}f}"
 
 
-def results_section(summary: pd.DataFrame, figure_dir: Path) -> str:
+def benchmark_commands(summary: pd.DataFrame, eval_freq: int) -> tuple[list[str], list[str]]:
     """
-    :param summary: the rows of ``summary.csv``
+    :param summary: the rows of ``summary.csv`` of one budget per (algo, env)
+    :param eval_freq: the evaluation interval
+    :return: the ``benchmarks/figure3.py`` command of each group of runs trained at one budget (without
+        ``--timesteps`` where that is every run's file budget), and the zoo command of each run, seed ``S``
+    """
+    seeds = sorted(summary["seed"].unique())
+    budgets = summary.groupby(["algo", "env"])["budget"].first()
+    groups: dict[tuple[int, bool], list[tuple[str, str]]] = {}
+    for (algo, env), budget in budgets.items():
+        file_budget = int(load_hyperparams(algo)[env]["n_timesteps"]) == budget
+        groups.setdefault((int(budget), file_budget), []).append((algo, env))
+    commands, zoo_commands = [], []
+    for (budget, file_budget), pairs in sorted(groups.items()):
+        algos = [algo for algo in ALGOS if any(pair[0] == algo for pair in pairs)]
+        envs = [env for env in ENVS if any(pair[1] == env for pair in pairs)]
+        command = ["python", "benchmarks/figure3.py", "--seeds", str(len(seeds))]
+        if not file_budget:
+            command += ["--timesteps", str(budget)]
+        if eval_freq != DEFAULT_EVAL_FREQ or not file_budget:
+            command += ["--eval-freq", str(eval_freq)]
+        if algos != list(ALGOS):
+            command += ["--algos", *algos]
+        if envs != list(ENVS):
+            command += ["--envs", *envs]
+        commands.append(shlex.join(command))
+        for algo in algos:
+            hyperparams = load_hyperparams(algo)
+            for env in envs:
+                if env in hyperparams and (algo, env) in budgets.index:
+                    overrides = () if file_budget else warmup_overrides(hyperparams[env], budget)
+                    run = Run(algo, env, 0, budget, overrides)
+                    folder = run_folder(run, Path("logs/figure3"))
+                    zoo = shlex.join(zoo_command(run, eval_freq, folder))
+                    zoo_commands.append(zoo.replace("--seed 0", "--seed S").replace("seed0", "seedS"))
+    return commands, zoo_commands
+
+
+def results_section(summary: pd.DataFrame, figure_dir: Path, tag: str | None = None) -> str:
+    """
+    :param summary: the rows of ``summary.csv`` of one budget per (algo, env)
     :param figure_dir: where the PNGs are, for links relative to ``docs/``
+    :param tag: the section's name (``None``: the first section)
     :return: the generated Markdown (tables, budgets, machine, commands)
     """
+    begin, end = markers(tag)
     last = summary.sort_values("timesteps").groupby(["algo", "env", "seed"], as_index=False).last()
     lines = [
-        BEGIN,
+        begin,
         "<!-- generated by benchmarks/plot_figure3.py from benchmarks/results/summary.csv: edit outside the markers -->",
         "",
         "Last evaluation of each run (50 greedy episodes; success and distance to the goal at the last step), mean ± std",
@@ -102,54 +159,45 @@ def results_section(summary: pd.DataFrame, figure_dir: Path) -> str:
                 f"| {mean_std(runs['final_distance'], 3)} | {mean_std(runs['wall_seconds'], 0)} |"
             )
     seeds = sorted(summary["seed"].unique())
-    budget = int(last["timesteps"].min())
     eval_freq = int(summary["timesteps"].min())
-    algos = [algo for algo in ALGOS if algo in set(summary["algo"])]
-    envs = [env for env in ENVS if env in set(summary["env"])]
-    command = [
-        "python",
-        "benchmarks/figure3.py",
-        "--seeds",
-        str(len(seeds)),
-        "--timesteps",
-        str(budget),
-        "--eval-freq",
-        str(eval_freq),
-    ]
-    if algos != list(ALGOS):
-        command += ["--algos", *algos]
-    if envs != list(ENVS):
-        command += ["--envs", *envs]
+    budgets = sorted(int(budget) for budget in summary["budget"].unique())
+    budget_text = " or ".join(f"{budget:,}" for budget in budgets)
+    commands, zoo_commands = benchmark_commands(summary, eval_freq)
     lines += [
         "",
-        f"![success rate]({os.path.relpath(figure_dir / 'figure3_success.png', REPO / 'docs')})",
-        f"![final distance]({os.path.relpath(figure_dir / 'figure3_distance.png', REPO / 'docs')})",
+        f"![success rate]({os.path.relpath(figure_dir / figure_name(tag, 'success'), REPO / 'docs')})",
+        f"![final distance]({os.path.relpath(figure_dir / figure_name(tag, 'distance'), REPO / 'docs')})",
         "",
-        f"Machine: {describe_machine()}. Budget: {budget:,} env steps per run, evaluated every {eval_freq:,} steps; seeds "
-        f"{', '.join(str(seed) for seed in seeds)}.",
+        f"Machine: {machines_text(summary)}. Budget: {budget_text} env steps per run (the env steps column), evaluated "
+        f"every {eval_freq:,} steps; seeds {', '.join(str(seed) for seed in seeds)} (the seeds column says how many).",
         "",
-        "The benchmark (then `python benchmarks/plot_figure3.py` for the figures and this section):",
+        f"The benchmark (then `{shlex.join(plot_command(summary, tag))}` for the figures and this section):",
         "",
         "```bash",
-        shlex.join(command),
+        *commands,
         "```",
         "",
         "runs, for each seed S, these zoo commands (`-params`: the warm-up settings scaled to the budget, see",
         "`benchmarks/figure3.py`):",
         "",
         "```text",
+        *zoo_commands,
     ]
-    for algo in algos:
-        hyperparams = load_hyperparams(algo)
-        for env in envs:
-            if env in hyperparams:
-                run = Run(algo, env, 0, budget, warmup_overrides(hyperparams[env], budget))
-                folder = run_folder(run, Path("logs/figure3"))
-                lines.append(
-                    shlex.join(zoo_command(run, eval_freq, folder)).replace("--seed 0", "--seed S").replace("seed0", "seedS")
-                )
-    lines += ["```", END]
+    lines += ["```", end]
     return "\n".join(lines)
+
+
+def machines_text(summary: pd.DataFrame) -> str:
+    """:return: the machines that trained the runs (``summary.csv``'s ``machine`` column), with their runs' count"""
+    machines = summary.drop_duplicates(["algo", "env", "seed"])["machine"].astype(object).fillna(UNRECORDED).value_counts()
+    return "; ".join(f"{machine} ({count} run{'' if count == 1 else 's'})" for machine, count in machines.items())
+
+
+def plot_command(summary: pd.DataFrame, tag: str | None) -> list[str]:
+    """:return: the command line of this script that writes the section of ``summary``'s budgets"""
+    command = ["python", "benchmarks/plot_figure3.py", "--budgets"]
+    command += [str(int(budget)) for budget in sorted(summary["budget"].unique())]
+    return command if tag is None else [*command, "--tag", tag]
 
 
 def longest_runs(summary: pd.DataFrame) -> pd.DataFrame:
@@ -157,20 +205,20 @@ def longest_runs(summary: pd.DataFrame) -> pd.DataFrame:
     :param summary: the rows of ``summary.csv``, which may hold runs of several budgets (its ``budget`` column)
     :return: for each (algo, env), the rows of its largest budget only
     """
-    if "budget" not in summary:
-        return summary
     largest = summary.groupby(["algo", "env"])["budget"].transform("max")
     return summary[summary["budget"] == largest]
 
 
-def write_results(section: str, path: Path) -> None:
+def write_results(section: str, path: Path, tag: str | None = None) -> None:
     """
     :param section: the generated Markdown, markers included
     :param path: ``docs/RESULTS.md``, created if missing; only the text between the markers is replaced
+    :param tag: the section's name (``None``: the first section)
     """
+    begin, end = markers(tag)
     text = path.read_text() if path.is_file() else "# Results\n\n## Figure 3: state-based tasks\n\n"
-    if BEGIN in text and END in text:
-        text = text[: text.index(BEGIN)] + section + text[text.index(END) + len(END) :]
+    if begin in text and end in text:
+        text = text[: text.index(begin)] + section + text[text.index(end) + len(end) :]
     else:
         text = text.rstrip("\n") + "\n\n" + section + "\n"
     path.write_text(text)
@@ -181,12 +229,20 @@ def main() -> None:
     parser.add_argument("--summary", type=Path, default=RESULTS_DIR / "summary.csv")
     parser.add_argument("--figure-dir", type=Path, default=REPO / "docs" / "figures")
     parser.add_argument("--results", type=Path, default=REPO / "docs" / "RESULTS.md")
+    parser.add_argument("--budgets", type=int, nargs="+", help="only the runs of these budgets (default: all)")
+    parser.add_argument("--tag", help="write the section and figures named TAG (default: the first section)")
     args = parser.parse_args()
 
-    summary = longest_runs(pd.read_csv(args.summary))
+    summary = pd.read_csv(args.summary).reindex(columns=SUMMARY_COLUMNS)  # files from before the machine column
+    summary = summary[summary["env"].isin(ENVS) & summary["algo"].isin(ALGOS)]
+    if args.budgets:
+        summary = summary[summary["budget"].isin(args.budgets)]
+    if summary.empty:
+        parser.error(f"{args.summary} has no Figure 3 runs of the budgets {args.budgets}")
+    summary = longest_runs(summary)
     for metric, (_, suffix) in METRICS.items():
-        plot_metric(summary, metric, args.figure_dir / f"figure3_{suffix}.png")
-    write_results(results_section(summary, args.figure_dir), args.results)
+        plot_metric(summary, metric, args.figure_dir / figure_name(args.tag, suffix))
+    write_results(results_section(summary, args.figure_dir, args.tag), args.results, args.tag)
 
 
 if __name__ == "__main__":
