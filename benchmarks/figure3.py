@@ -284,7 +284,7 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
 
         th.set_num_threads(1)
         state_dir = train(run, eval_freq, log_folder)
-        rows = []
+        rows, machine = [], describe_machine()
         for path, timesteps, wall_seconds in checkpoints(state_dir, run, eval_freq):
             num_timesteps, result = evaluate_checkpoint(METHODS[run.algo].algo, path, run.env_id, run.seed, n_eval_episodes)
             rows.append(
@@ -297,7 +297,7 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
                     "success_rate": round(result["success_rate"], 4),
                     "final_distance": round(result["final_distance"], 4),
                     "wall_seconds": round(wall_seconds, 1),
-                    "machine": describe_machine(),
+                    "machine": machine,
                 }
             )
         write_json(rows, folder / EVALUATIONS_FILE)
