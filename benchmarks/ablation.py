@@ -12,6 +12,8 @@ and evaluates each with ``common.evaluate_model`` (``evaluate_goal_policy``, 50 
 
 ``--variants figure7`` runs the paper's Figure 7: its GCSL and the four ablations of Appendix A.4 (inverse model,
 on-policy, fixed data collection, time-varying policy with both horizon encodings); ``plot_ablation.py`` plots them.
+The baseline, ``sampled (paper's text)``, is not trained again where ``figure3.py`` has trained it: a GCSL run of
+``summary.csv`` whose settings are the baseline's (:func:`figure3_baseline`) is that run, and stands for it.
 
 Resumable: a run trains through ``resumable_train.train_resumably`` in ``--state-dir`` (default ``logs/ablation``,
 git-ignored): stopped at any point (SIGKILL included), the same command goes on from its last resume point (at most
@@ -22,18 +24,22 @@ the last evaluation.
 """
 
 import argparse
+import inspect
 from functools import partial
 from pathlib import Path
 
+import pandas as pd
 from common import (
     REPO,
     RESULTS_DIR,
     evaluate_model,
     finished_runs,
+    load_hyperparams,
     mean_std,
     read_json,
     register_envs,
     run_as_completed,
+    warmup_overrides,
     write_csv,
     zoo_model_kwargs,
 )
@@ -84,14 +90,74 @@ VARIANTS: dict[str, tuple[dict, dict]] = {
     ),
 }
 # The paper's Figure 7: the baseline and its four ablations (the time-varying policy in both horizon encodings)
+BASELINE = "sampled (paper's text)"
 FIGURE7_VARIANTS = (
-    "sampled (paper's text)",
+    BASELINE,
     "inverse model (h = 1)",
     "on-policy (latest 10,000 transitions)",
     "fixed data collection (uniform random actions)",
     "sampled, time-varying",
     "sampled, time-varying, thermometer horizon (authors' encoding)",
 )
+
+
+def variant_settings(env_id: str, variant: str) -> dict:
+    """
+    :param env_id: env id
+    :param variant: key of ``VARIANTS``
+    :return: the keyword arguments of the variant's algorithm: ``gcsl.yml``'s entry for the env changed by the variant
+        (``policy_kwargs`` merged), with ``algo`` (``gcsl`` or ``wgcsl``)
+    """
+    changes, _ = VARIANTS[variant]
+    file_settings = zoo_model_kwargs("gcsl", env_id)
+    settings = {"algo": "gcsl", **file_settings, **changes}
+    settings["policy_kwargs"] = {**file_settings.get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}
+    return settings
+
+
+def is_baseline_entry(env_id: str) -> bool:
+    """
+    Whether ``gcsl.yml``'s entry for the env trains the baseline variant as it stands: every setting the variant
+    states is the entry's, or GCSL's default where the entry leaves it out (``policy_kwargs``: the entry's only).
+
+    :param env_id: env id
+    :return: True if training with the entry is training ``BASELINE``
+    """
+    from sb3_gcsl import GCSL
+
+    changes, env_kwargs = VARIANTS[BASELINE]
+    defaults = {name: parameter.default for name, parameter in inspect.signature(GCSL).parameters.items()}
+    settings = {**defaults, **zoo_model_kwargs("gcsl", env_id)}
+    policy_kwargs = settings.get("policy_kwargs") or {}
+    return (
+        not env_kwargs
+        and all(settings.get(name) == value for name, value in changes.items() if name != "policy_kwargs")
+        and all(policy_kwargs.get(name) == value for name, value in changes["policy_kwargs"].items())
+    )
+
+
+def figure3_baseline(summary_path: Path) -> pd.DataFrame:
+    """
+    ``figure3.py``'s GCSL runs that are runs of the baseline variant, as rows of ``variants.csv``: the env's
+    ``gcsl.yml`` entry is the baseline (:func:`is_baseline_entry`) and the run's budget kept the entry's warm-up
+    (``common.warmup_overrides`` empty), so the zoo trained exactly the baseline's settings; ``figure3.py`` evaluates
+    with the same protocol on the same goals (``common.evaluate_model``, ``make_eval_env`` seeded 1000 + seed).
+
+    :param summary_path: ``figure3.py``'s ``summary.csv`` (missing: no rows)
+    :return: the rows, ``variant`` = ``BASELINE``, with ``FIELDS`` as columns
+    """
+    if not summary_path.is_file():
+        return pd.DataFrame(columns=FIELDS)
+    summary = pd.read_csv(summary_path)
+    summary = summary[summary["algo"] == "gcsl"]
+    hyperparams = load_hyperparams("gcsl")
+    baseline_envs = {env_id for env_id in summary["env"].unique() if is_baseline_entry(env_id)}
+    keep = [
+        env_id in baseline_envs and not warmup_overrides(hyperparams[env_id], int(budget))
+        for env_id, budget in zip(summary["env"], summary["budget"], strict=True)
+    ]
+    runs = summary[keep].rename(columns={"timesteps": "eval_timesteps", "budget": "timesteps"})
+    return runs.assign(variant=BASELINE)[list(FIELDS)].reset_index(drop=True)
 
 
 def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int, state_root: Path = STATE_ROOT) -> list[dict]:
@@ -114,11 +180,9 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int, st
 
     th.set_num_threads(1)
     register_envs(env_id)
-    changes, env_kwargs = VARIANTS[variant]
-    file_settings = zoo_model_kwargs("gcsl", env_id)
-    settings = {**file_settings, **changes}
-    settings["policy_kwargs"] = {**file_settings.get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}
-    algo = {"gcsl": GCSL, "wgcsl": WGCSL}[settings.pop("algo", "gcsl")]
+    _, env_kwargs = VARIANTS[variant]
+    settings = variant_settings(env_id, variant)
+    algo = {"gcsl": GCSL, "wgcsl": WGCSL}[settings.pop("algo")]
     state_dir = state_root / env_id / variant.replace(" ", "_") / f"s{seed}_n{timesteps}"
     train_resumably(
         state_dir,
@@ -150,7 +214,8 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int, st
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="GoalFourRooms-v0")
-    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--seeds", type=int, default=3, help="number of seeds: FIRST_SEED, ..., FIRST_SEED + N - 1")
+    parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--timesteps", type=int, default=50_000)
     parser.add_argument("--eval-freq", type=int, default=10_000)
     parser.add_argument("--jobs", type=int, default=2)
@@ -159,6 +224,12 @@ def main() -> None:
     )
     parser.add_argument("--output", default=str(RESULTS_DIR / "variants.csv"))
     parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")
+    parser.add_argument(
+        "--figure3-summary",
+        type=Path,
+        default=RESULTS_DIR / "summary.csv",
+        help=f"figure3.py's results: its GCSL runs of the baseline's settings stand for {BASELINE!r}",
+    )
     parser.add_argument("--list", action="store_true", help="print the variants and exit")
     args = parser.parse_args()
     if args.list:
@@ -166,13 +237,13 @@ def main() -> None:
             print(f"{name}: GCSL {changes}, env {env_kwargs}")
         return
 
-    import pandas as pd
-
     variants = [name for variant in args.variants for name in (FIGURE7_VARIANTS if variant == "figure7" else [variant])]
-    finished = finished_runs(args.output, ("env", "variant", "seed", "timesteps"))
+    key = ["env", "variant", "seed", "timesteps"]
+    from_figure3 = figure3_baseline(args.figure3_summary)
+    finished = finished_runs(args.output, key) | set(from_figure3[key].itertuples(index=False, name=None))
     jobs = [
         (args.env, variant, seed, args.timesteps, args.eval_freq)
-        for seed in range(args.seeds)
+        for seed in range(args.first_seed, args.first_seed + args.seeds)
         for variant in variants
         if (args.env, variant, seed, args.timesteps) not in finished
     ]
@@ -180,8 +251,10 @@ def main() -> None:
         write_csv(rows, args.output, FIELDS, append=True)
         print(f"{rows[-1]['variant']} seed {rows[-1]['seed']}: {rows[-1]['success_rate']:.2f}", flush=True)
 
-    results = pd.read_csv(args.output)
+    trained = pd.read_csv(args.output) if Path(args.output).is_file() else pd.DataFrame(columns=FIELDS)
+    results = pd.concat([trained, from_figure3])
     results = results[(results["env"] == args.env) & (results["timesteps"] == args.timesteps)]
+    results = results.sort_values("eval_timesteps", kind="stable")
     print("| variant | step | success (mean ± std over seeds) | final distance | seeds |")
     print("| --- | --- | --- | --- | --- |")
     for (variant, step), group in results.groupby(["variant", "eval_timesteps"], sort=False):

@@ -1,10 +1,12 @@
 """
 Plot ``benchmarks/ablation.py``'s runs as the paper's Figure 7: one panel per env, success rate against env steps, one
 line per variant (mean over seeds, standard deviation shaded). For each env the runs of its largest budget are
-plotted (``--timesteps ENV=N`` picks another). Prints the last evaluation of each line (mean +- std over seeds)::
+plotted (``--timesteps ENV=N`` picks another). The baseline's runs include ``figure3.py``'s GCSL runs of its settings
+(``ablation.figure3_baseline``). Prints the last evaluation of each line (mean +- std over seeds)::
 
     python benchmarks/plot_ablation.py [--csv benchmarks/results/variants.csv] [--output docs/figures/figure7.png] \\
-        [--envs GoalFourRooms-v0 GoalPusher-v0 GoalLunarLander-v0] [--variants figure7]
+        [--envs GoalFourRooms-v0 GoalPusher-v0 GoalLunarLander-v0] [--variants figure7] \\
+        [--figure3-summary benchmarks/results/summary.csv]
 """
 
 import argparse
@@ -15,7 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from ablation import FIGURE7_VARIANTS
+from ablation import FIGURE7_VARIANTS, figure3_baseline
 from common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
 
 
@@ -81,10 +83,12 @@ def main() -> None:
     parser.add_argument("--envs", nargs="+", default=["GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0"])
     parser.add_argument("--variants", nargs="+", default=["figure7"], help="variant names, or figure7 for its six")
     parser.add_argument("--timesteps", nargs="*", default=[], metavar="ENV=N", help="budget of an env's runs")
+    parser.add_argument("--figure3-summary", type=Path, default=RESULTS_DIR / "summary.csv", help="figure3.py's results")
     args = parser.parse_args()
     variants = [name for variant in args.variants for name in (FIGURE7_VARIANTS if variant == "figure7" else [variant])]
     budgets = parse_budgets(args.timesteps)
-    table = plot(pd.read_csv(args.csv), args.envs, variants, budgets, args.output)
+    results = pd.concat([pd.read_csv(args.csv), figure3_baseline(args.figure3_summary)], ignore_index=True)
+    table = plot(results, args.envs, variants, budgets, args.output)
     if table:
         print_table(table, list(table[0]))
     print(f"wrote {args.output}")

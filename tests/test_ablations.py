@@ -126,3 +126,79 @@ def test_a_worker_registers_gymnasium_robotics_envs(tmp_path: Path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(ablation.__file__).parents[1])
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split()[-1] == "50"
+
+
+def test_the_papers_gcsl_entries_are_the_baseline():
+    for env_id in ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0", "GoalLunarLanderContinuous-v0"):
+        assert ablation.is_baseline_entry(env_id), env_id
+    # The library's defaults (gymnasium-robotics entries, unlisted envs) are time-varying: not the baseline
+    assert not ablation.is_baseline_entry("FetchReach-v4")
+    assert not ablation.is_baseline_entry("PointGoal-v0")
+
+
+def test_figure3_runs_of_the_baselines_settings_stand_for_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    summary = tmp_path / "summary.csv"
+    rows = [
+        # algo, env, seed, budget, eval step: a full-budget GCSL run (kept), a small-budget one whose warm-up
+        # figure3.py scaled down (dropped), another algorithm (dropped), an env whose entry is not the baseline
+        ("gcsl", "GoalFourRooms-v0", 1, 200000, 100000),
+        ("gcsl", "GoalFourRooms-v0", 1, 200000, 200000),
+        ("gcsl", "GoalFourRooms-v0", 0, 15000, 15000),
+        ("td3", "GoalFourRooms-v0", 1, 200000, 200000),
+        ("gcsl", "FetchReach-v4", 0, 200000, 200000),
+    ]
+    summary.write_text(
+        "algo,env,seed,budget,timesteps,success_rate,final_distance,wall_seconds,machine\n"
+        + "".join(f"{algo},{env},{seed},{budget},{step},0.5,0.1,10.0,\n" for algo, env, seed, budget, step in rows)
+    )
+    baseline = ablation.figure3_baseline(summary)
+    assert list(baseline.columns) == list(ablation.FIELDS)
+    assert baseline[["env", "variant", "seed", "timesteps", "eval_timesteps"]].values.tolist() == [
+        ["GoalFourRooms-v0", ablation.BASELINE, 1, 200000, 100000],
+        ["GoalFourRooms-v0", ablation.BASELINE, 1, 200000, 200000],
+    ]
+    assert ablation.figure3_baseline(tmp_path / "missing.csv").empty
+
+    # ablation.py does not train the baseline where figure3.py has: only the other variant's run is trained
+    trained = []
+
+    def run(env_id, variant, seed, timesteps, eval_freq, state_root):
+        trained.append((variant, seed))
+        return [dict(zip(ablation.FIELDS, (env_id, variant, seed, timesteps, timesteps, 0.25, 0.2, 1.0), strict=True))]
+
+    output = tmp_path / "variants.csv"
+    monkeypatch.setattr(ablation, "run", run)
+    monkeypatch.setattr(ablation, "run_as_completed", lambda function, jobs, n_workers: (function(*job) for job in jobs))
+    argv = ["ablation.py", "--seeds", "2", "--timesteps", "200000", "--jobs", "1", "--output", str(output)]
+    variants = ["--variants", ablation.BASELINE, "inverse model (h = 1)"]
+    monkeypatch.setattr(sys, "argv", [*argv, "--figure3-summary", str(summary), *variants])
+    ablation.main()
+    assert sorted(trained) == [("inverse model (h = 1)", 0), ("inverse model (h = 1)", 1), (ablation.BASELINE, 0)]
+    # --first-seed picks the seeds; seed 1's baseline is figure3.py's run
+    trained.clear()
+    argv = [*argv[:-2], "--output", str(tmp_path / "seed1.csv"), "--seeds", "1", "--first-seed", "1"]
+    monkeypatch.setattr(sys, "argv", [*argv, "--figure3-summary", str(summary), *variants])
+    ablation.main()
+    assert trained == [("inverse model (h = 1)", 1)]
+
+
+def test_figure7_plot_draws_the_baseline_from_figure3(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys):
+    import plot_ablation
+
+    summary, variants, figure = tmp_path / "summary.csv", tmp_path / "variants.csv", tmp_path / "figure7.png"
+    summary.write_text(
+        "algo,env,seed,budget,timesteps,success_rate,final_distance,wall_seconds,machine\n"
+        "gcsl,GoalFourRooms-v0,0,200000,100000,0.6,0.1,10.0,\ngcsl,GoalFourRooms-v0,0,200000,200000,0.8,0.1,20.0,\n"
+    )
+    variants.write_text(
+        ",".join(ablation.FIELDS) + "\n"
+        'GoalFourRooms-v0,"inverse model (h = 1)",0,200000,100000,0.2,0.3,10.0\n'
+        'GoalFourRooms-v0,"inverse model (h = 1)",0,200000,200000,0.3,0.3,20.0\n'
+    )
+    argv = ["plot_ablation.py", "--csv", str(variants), "--figure3-summary", str(summary), "--output", str(figure)]
+    monkeypatch.setattr(sys, "argv", [*argv, "--envs", "GoalFourRooms-v0"])
+    plot_ablation.main()
+    out = capsys.readouterr().out
+    assert figure.is_file()
+    assert f"| GoalFourRooms-v0 | 200000 | {ablation.BASELINE} | 0.80 ± 0.00 | 1 |" in out
+    assert "| GoalFourRooms-v0 | 200000 | inverse model (h = 1) | 0.30 ± 0.00 | 1 |" in out
