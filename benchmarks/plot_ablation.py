@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from ablation import FIGURE7_VARIANTS, figure3_baseline
 from common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
+from matplotlib.ticker import MaxNLocator
 
 
 def select(results: pd.DataFrame, env_id: str, variants: list[str], timesteps: int | None) -> pd.DataFrame:
@@ -67,6 +68,7 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
             )
         ax.set_title(env_id)
         ax.set_xlabel("env steps")
+        ax.xaxis.set_major_locator(MaxNLocator(5))
         ax.set_ylabel("success rate")
         ax.set_ylim(0, 1)
     handles, labels = next(((h, lab) for h, lab in (ax.get_legend_handles_labels() for ax in axes[0]) if h), ([], []))
