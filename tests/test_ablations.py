@@ -128,6 +128,13 @@ def test_a_worker_registers_gymnasium_robotics_envs(tmp_path: Path):
     assert out.stdout.split()[-1] == "50"
 
 
+def write_summary(path: Path, rows: list[tuple]) -> Path:
+    """A ``figure3.py`` ``summary.csv`` with ``(algo, env, seed, budget, eval step, success rate)`` rows."""
+    header = "algo,env,seed,budget,timesteps,success_rate,final_distance,wall_seconds,machine\n"
+    path.write_text(header + "".join(f"{','.join(map(str, row))},0.1,10.0,\n" for row in rows))
+    return path
+
+
 def test_the_papers_gcsl_entries_are_the_baseline():
     for env_id in ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0", "GoalLunarLanderContinuous-v0"):
         assert ablation.is_baseline_entry(env_id), env_id
@@ -137,20 +144,16 @@ def test_the_papers_gcsl_entries_are_the_baseline():
 
 
 def test_figure3_runs_of_the_baselines_settings_stand_for_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
-    summary = tmp_path / "summary.csv"
+    # algo, env, seed, budget, eval step, success: a full-budget GCSL run (kept), a small-budget one whose warm-up
+    # figure3.py scaled down (dropped), another algorithm (dropped), an env whose entry is not the baseline
     rows = [
-        # algo, env, seed, budget, eval step: a full-budget GCSL run (kept), a small-budget one whose warm-up
-        # figure3.py scaled down (dropped), another algorithm (dropped), an env whose entry is not the baseline
-        ("gcsl", "GoalFourRooms-v0", 1, 200000, 100000),
-        ("gcsl", "GoalFourRooms-v0", 1, 200000, 200000),
-        ("gcsl", "GoalFourRooms-v0", 0, 15000, 15000),
-        ("td3", "GoalFourRooms-v0", 1, 200000, 200000),
-        ("gcsl", "FetchReach-v4", 0, 200000, 200000),
+        ("gcsl", "GoalFourRooms-v0", 1, 200000, 100000, 0.5),
+        ("gcsl", "GoalFourRooms-v0", 1, 200000, 200000, 0.5),
+        ("gcsl", "GoalFourRooms-v0", 0, 15000, 15000, 0.5),
+        ("td3", "GoalFourRooms-v0", 1, 200000, 200000, 0.5),
+        ("gcsl", "FetchReach-v4", 0, 200000, 200000, 0.5),
     ]
-    summary.write_text(
-        "algo,env,seed,budget,timesteps,success_rate,final_distance,wall_seconds,machine\n"
-        + "".join(f"{algo},{env},{seed},{budget},{step},0.5,0.1,10.0,\n" for algo, env, seed, budget, step in rows)
-    )
+    summary = write_summary(tmp_path / "summary.csv", rows)
     baseline = ablation.figure3_baseline(summary)
     assert list(baseline.columns) == list(ablation.FIELDS)
     assert baseline[["env", "variant", "seed", "timesteps", "eval_timesteps"]].values.tolist() == [
@@ -185,11 +188,9 @@ def test_figure3_runs_of_the_baselines_settings_stand_for_it(tmp_path: Path, mon
 def test_figure7_plot_draws_the_baseline_from_figure3(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys):
     import plot_ablation
 
-    summary, variants, figure = tmp_path / "summary.csv", tmp_path / "variants.csv", tmp_path / "figure7.png"
-    summary.write_text(
-        "algo,env,seed,budget,timesteps,success_rate,final_distance,wall_seconds,machine\n"
-        "gcsl,GoalFourRooms-v0,0,200000,100000,0.6,0.1,10.0,\ngcsl,GoalFourRooms-v0,0,200000,200000,0.8,0.1,20.0,\n"
-    )
+    variants, figure = tmp_path / "variants.csv", tmp_path / "figure7.png"
+    rows = [("gcsl", "GoalFourRooms-v0", 0, 200000, 100000, 0.6), ("gcsl", "GoalFourRooms-v0", 0, 200000, 200000, 0.8)]
+    summary = write_summary(tmp_path / "summary.csv", rows)
     variants.write_text(
         ",".join(ablation.FIELDS) + "\n"
         'GoalFourRooms-v0,"inverse model (h = 1)",0,200000,100000,0.2,0.3,10.0\n'
