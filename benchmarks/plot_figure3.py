@@ -32,6 +32,8 @@ from common import REPO, RESULTS_DIR, load_hyperparams, save_figure, seed_count,
 from figure3 import ALGOS, DEFAULT_EVAL_FREQ, ENVS, METHODS, SUMMARY_COLUMNS, Run, run_folder, zoo_command
 
 LABELS = {name: method.label for name, method in METHODS.items()}
+# One colour per algorithm, the same in every panel (matplotlib's default cycle, in ALGOS' order)
+COLORS = {algo: f"C{index}" for index, algo in enumerate(ALGOS)}
 # summary column -> (axis label, PNG name suffix)
 METRICS = {
     "success_rate": ("success rate", "success"),
@@ -68,9 +70,9 @@ def plot_metric(summary: pd.DataFrame, metric: str, path: Path) -> None:
             if runs.empty:
                 continue
             stats = runs.groupby("timesteps")[metric].agg(["mean", "std"]).fillna(0.0)
-            (line,) = ax.plot(stats.index, stats["mean"], label=f"{LABELS[algo]} ({seed_count(runs)})", marker=".")
+            ax.plot(stats.index, stats["mean"], color=COLORS[algo], label=f"{LABELS[algo]} ({seed_count(runs)})", marker=".")
             ax.fill_between(
-                stats.index, stats["mean"] - stats["std"], stats["mean"] + stats["std"], color=line.get_color(), alpha=0.2
+                stats.index, stats["mean"] - stats["std"], stats["mean"] + stats["std"], color=COLORS[algo], alpha=0.2
             )
         ax.set_title(env)
         ax.set_xlabel("env steps")
