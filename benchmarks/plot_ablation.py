@@ -46,6 +46,9 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
     :return: the last evaluation of each line, as table rows
     """
     fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 3.8), squeeze=False)
+    # One colour per variant, the same in every panel; the legend lists every variant drawn in any panel
+    colors = {variant: f"C{index % 10}" for index, variant in enumerate(variants)}
+    legend = {}
     table = []
     for ax, env_id in zip(axes[0], envs, strict=True):
         rows = select(results, env_id, variants, budgets.get(env_id))
@@ -54,8 +57,10 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
             if runs.empty:
                 continue
             curve = runs.groupby("eval_timesteps")["success_rate"].agg(["mean", "std"]).fillna(0.0)
-            ax.plot(curve.index, curve["mean"], label=variant)
-            ax.fill_between(curve.index, curve["mean"] - curve["std"], curve["mean"] + curve["std"], alpha=0.2)
+            (legend[variant],) = ax.plot(curve.index, curve["mean"], color=colors[variant], label=variant)
+            ax.fill_between(
+                curve.index, curve["mean"] - curve["std"], curve["mean"] + curve["std"], color=colors[variant], alpha=0.2
+            )
             last = runs[runs["eval_timesteps"] == runs["eval_timesteps"].max()]["success_rate"]
             table.append(
                 {
@@ -71,8 +76,8 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
         ax.xaxis.set_major_locator(MaxNLocator(5))
         ax.set_ylabel("success rate")
         ax.set_ylim(0, 1)
-    handles, labels = next(((h, lab) for h, lab in (ax.get_legend_handles_labels() for ax in axes[0]) if h), ([], []))
-    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize="small")
+    drawn = [variant for variant in variants if variant in legend]
+    fig.legend([legend[variant] for variant in drawn], drawn, loc="lower center", ncol=3, fontsize="small")
     fig.tight_layout(rect=(0, 0.12, 1, 1))
     save_figure(fig, path)
     return table

@@ -203,3 +203,29 @@ def test_figure7_plot_draws_the_baseline_from_figure3(tmp_path: Path, monkeypatc
     assert figure.is_file()
     assert f"| GoalFourRooms-v0 | 200000 | {ablation.BASELINE} | 0.80 ± 0.00 | 1 |" in out
     assert "| GoalFourRooms-v0 | 200000 | inverse model (h = 1) | 0.30 ± 0.00 | 1 |" in out
+
+
+def test_figure7_plot_keeps_a_variant_colour_and_legend_across_panels(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    import pandas as pd
+    import plot_ablation
+
+    thermometer = "sampled, time-varying, thermometer horizon (authors' encoding)"
+    rows = [
+        ("GoalFourRooms-v0", "inverse model (h = 1)"),
+        ("GoalPusher-v0", "on-policy (latest 10,000 transitions)"),
+        ("GoalPusher-v0", thermometer),
+    ]
+    results = pd.DataFrame(
+        [(env_id, variant, 0, 20000, step, 0.5, 0.1, 1.0) for env_id, variant in rows for step in (10000, 20000)],
+        columns=ablation.FIELDS,
+    )
+    saved = []
+    monkeypatch.setattr(plot_ablation, "save_figure", lambda fig, path: saved.append(fig))
+    variants = list(ablation.FIGURE7_VARIANTS)
+    plot_ablation.plot(results, ["GoalFourRooms-v0", "GoalPusher-v0"], variants, {}, tmp_path / "figure7.png")
+    (fig,) = saved
+    # the legend lists the variants of every panel, not only the first panel's
+    assert [text.get_text() for text in fig.legends[0].get_texts()] == [variant for _, variant in rows]
+    # a variant has the same colour wherever it is drawn: its index in the variant list
+    colours = {line.get_label(): line.get_color() for ax in fig.axes for line in ax.get_lines()}
+    assert colours == {variant: f"C{variants.index(variant)}" for _, variant in rows}

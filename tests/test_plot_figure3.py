@@ -59,3 +59,22 @@ def test_sections_of_two_budget_sets(tmp_path):
     assert _plot(tmp_path, "--budgets", "1000").returncode == 0
     assert (tmp_path / "RESULTS.md").read_text() == text
     assert "has no Figure 3 runs" in _plot(tmp_path, "--budgets", "5").stderr
+
+
+def test_an_algorithm_has_one_colour_in_every_panel(tmp_path, monkeypatch):
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import plot_figure3
+
+    # TRPO is the second line of the first panel and the third of the second
+    rows = [*_rows("gcsl", "GoalFourRooms-v0", 1000), *_rows("trpo", "GoalFourRooms-v0", 1000)]
+    rows += [*_rows("gcsl", "GoalPusher-v0", 1000), *_rows("td3_sb3her", "GoalPusher-v0", 1000)]
+    rows += _rows("trpo", "GoalPusher-v0", 1000)
+    saved = []
+    monkeypatch.setattr(plot_figure3, "save_figure", lambda fig, path: saved.append(fig))
+    plot_figure3.plot_metric(pd.DataFrame(rows), "success_rate", tmp_path / "success.png")
+    (fig,) = saved
+    for ax in fig.axes:
+        for line in ax.get_lines():
+            algo = next(name for name, label in plot_figure3.LABELS.items() if line.get_label().startswith(f"{label} ("))
+            assert line.get_color() == plot_figure3.COLORS[algo]
+    assert len(set(plot_figure3.COLORS.values())) == len(plot_figure3.ALGOS)
