@@ -45,7 +45,7 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
     :param path: the PNG file
     :return: the last evaluation of each line, as table rows
     """
-    fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 3.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(envs), figsize=(max(5 * len(envs), 7), 3.8), squeeze=False)
     # One colour per variant, the same in every panel; the legend lists every variant drawn in any panel
     colors = {variant: f"C{index % 10}" for index, variant in enumerate(variants)}
     legend = {}
@@ -77,8 +77,12 @@ def plot(results: pd.DataFrame, envs: list[str], variants: list[str], budgets: d
         ax.set_ylabel("success rate")
         ax.set_ylim(0, 1)
     drawn = [variant for variant in variants if variant in legend]
-    fig.legend([legend[variant] for variant in drawn], drawn, loc="lower center", ncol=3, fontsize="small")
-    fig.tight_layout(rect=(0, 0.12, 1, 1))
+    # Below the panels, as many columns as panels (at most 3); the figure grows by a legend row's height per row
+    columns = min(3, len(envs))
+    legend_height = 0.2 * (-(-len(drawn) // columns) + 1)
+    fig.set_figheight(3.4 + legend_height)
+    fig.legend([legend[variant] for variant in drawn], drawn, loc="lower center", ncol=columns, fontsize="small")
+    fig.tight_layout(rect=(0, legend_height / (3.4 + legend_height), 1, 1))
     save_figure(fig, path)
     return table
 
