@@ -24,13 +24,14 @@ greedy episodes, distance to the goal at the last step and success. The zoo's ow
 returns, not the final distance, and is switched off. ``wall_seconds`` is the training time up to the checkpoint,
 over all the segments of an interrupted run (zoo start-up included, evaluation excluded).
 
-Stopping and rerunning: a run stopped at any point (Ctrl-C, SIGKILL, a lost machine) resumes from its last resume
-point when the same command is rerun, and ends with the same number of steps; finished runs (their evaluations are in
-``LOG_FOLDER/.../evaluations.json``, or all their evaluations are rows of ``summary.csv``, as in a fresh checkout
-whose git-ignored log folder is gone) are neither trained nor evaluated again. ``summary.csv`` only gains rows: each
-finished run's rows are merged into it (one row per algo, env, seed, budget and evaluation step; rows already there are
-kept as they are), and the file is replaced atomically. Two commands may share runs: the second waits for a run the
-first is training (a lock per run folder), then takes its rows; ``--first-seed`` splits the seeds between commands::
+Stopping and rerunning: a run stopped at any point (Ctrl-C, SIGKILL of the process group, a lost machine) resumes from
+its last resume point when the same command is rerun, and ends with the same number of steps; finished runs (their
+evaluations are in ``LOG_FOLDER/.../evaluations.json``, or all their evaluations are rows of ``summary.csv``, as in a
+fresh checkout whose git-ignored log folder is gone) are neither trained nor evaluated again. ``summary.csv`` only
+gains rows: each finished run's rows are merged into it (one row per algo, env, seed, budget and evaluation step; rows
+already there are kept as they are), and the file is replaced atomically. Two commands may share runs: the second
+waits for a run the first is training (a lock per run folder), then takes its rows; ``--first-seed`` splits the seeds
+between commands::
 
     python benchmarks/figure3.py --seeds 2 --algos td3 --envs GoalFourRooms-v0                 # seeds 0 and 1
     python benchmarks/figure3.py --seeds 1 --first-seed 2 --algos td3 --envs GoalFourRooms-v0  # seed 2, meanwhile
