@@ -97,19 +97,23 @@ def benchmark_commands(summary: pd.DataFrame, eval_freq: int) -> tuple[list[str]
     :param summary: the rows of ``summary.csv`` of one budget per (algo, env)
     :param eval_freq: the evaluation interval
     :return: the ``benchmarks/figure3.py`` command of each group of runs trained at one budget (without
-        ``--timesteps`` where that is every run's file budget), and the zoo command of each run, seed ``S``
+        ``--timesteps`` where that is every run's file budget) and number of seeds, and the zoo command of each
+        run, seed ``S``
     """
-    seeds = sorted(summary["seed"].unique())
-    budgets = summary.groupby(["algo", "env"])["budget"].first()
-    groups: dict[tuple[int, bool], list[tuple[str, str]]] = {}
-    for (algo, env), budget in budgets.items():
+    runs = summary.groupby(["algo", "env"]).agg(budget=("budget", "first"), seeds=("seed", "nunique"), first=("seed", "min"))
+    groups: dict[tuple[int, bool, int, int], list[tuple[str, str]]] = {}
+    for (algo, env), run in runs.iterrows():
+        budget = int(run["budget"])
         file_budget = int(load_hyperparams(algo)[env]["n_timesteps"]) == budget
-        groups.setdefault((int(budget), file_budget), []).append((algo, env))
+        key = (budget, file_budget, -int(run["seeds"]), int(run["first"]))
+        groups.setdefault(key, []).append((algo, env))
     commands, zoo_commands = [], []
-    for (budget, file_budget), pairs in sorted(groups.items()):
+    for (budget, file_budget, minus_seeds, first_seed), pairs in sorted(groups.items()):
         algos = [algo for algo in ALGOS if any(pair[0] == algo for pair in pairs)]
         envs = [env for env in ENVS if any(pair[1] == env for pair in pairs)]
-        command = ["python", "benchmarks/figure3.py", "--seeds", str(len(seeds))]
+        command = ["python", "benchmarks/figure3.py", "--seeds", str(-minus_seeds)]
+        if first_seed != 0:
+            command += ["--first-seed", str(first_seed)]
         if not file_budget:
             command += ["--timesteps", str(budget)]
         if eval_freq != DEFAULT_EVAL_FREQ or not file_budget:
@@ -122,7 +126,7 @@ def benchmark_commands(summary: pd.DataFrame, eval_freq: int) -> tuple[list[str]
         for algo in algos:
             hyperparams = load_hyperparams(algo)
             for env in envs:
-                if env in hyperparams and (algo, env) in budgets.index:
+                if (algo, env) in pairs:
                     overrides = () if file_budget else warmup_overrides(hyperparams[env], budget)
                     run = Run(algo, env, 0, budget, overrides)
                     folder = run_folder(run, Path("logs/figure3"))

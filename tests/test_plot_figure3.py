@@ -78,3 +78,19 @@ def test_an_algorithm_has_one_colour_in_every_panel(tmp_path, monkeypatch):
             algo = next(name for name, label in plot_figure3.LABELS.items() if line.get_label().startswith(f"{label} ("))
             assert line.get_color() == plot_figure3.COLORS[algo]
     assert len(set(plot_figure3.COLORS.values())) == len(plot_figure3.ALGOS)
+
+
+def test_a_command_per_seed_count():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import plot_figure3
+
+    # GCSL with seeds 0 and 1, TD3-HER with seed 1 only: each command runs exactly the seeds in the table
+    rows = _rows("gcsl", "GoalFourRooms-v0", 200000) + _rows("td3", "GoalFourRooms-v0", 200000)
+    summary = pd.DataFrame(rows)
+    summary = summary[(summary.algo == "gcsl") | (summary.seed == 1)]
+    commands, zoo_commands = plot_figure3.benchmark_commands(summary, 10000)
+    assert commands == [
+        "python benchmarks/figure3.py --seeds 2 --algos gcsl --envs GoalFourRooms-v0",
+        "python benchmarks/figure3.py --seeds 1 --first-seed 1 --algos td3 --envs GoalFourRooms-v0",
+    ]
+    assert [command.split()[4] for command in zoo_commands] == ["gcsl", "td3"]
