@@ -105,7 +105,7 @@ def benchmark_commands(summary: pd.DataFrame, eval_freq: int) -> tuple[list[str]
     for (algo, env), run in runs.iterrows():
         budget = int(run["budget"])
         file_budget = int(load_hyperparams(algo)[env]["n_timesteps"]) == budget
-        key = (budget, file_budget, -int(run["seeds"]), int(run["first"]))
+        key = (budget, file_budget, -int(run["seeds"]), int(run["first"]))  # sorted: most seeds first
         groups.setdefault(key, []).append((algo, env))
     commands, zoo_commands = [], []
     for (budget, file_budget, minus_seeds, first_seed), pairs in sorted(groups.items()):
