@@ -14,6 +14,7 @@ table gives the median steps/s and the median of the per-round ratios of GCSL's 
 Usage::
 
     python benchmarks/throughput.py [--envs GoalFourRooms-v0 GoalPusher-v0] [--steps 500] [--repeats 6] [--threads 1]
+    python benchmarks/throughput.py --envs PointMaze_UMaze-v3 --learners "GCSL, time-invariant" --output horizon_cost.csv
 """
 
 import argparse
@@ -135,10 +136,11 @@ def make_learners(env_id: str, buffer_size: int, learning_starts: int, seed: int
     :param learning_starts: env steps before the first gradient step
     :param seed: seed of every learner
     :return: for each learner, a function that runs it for a number of env steps (continuing where it stopped);
-        the last is GCSL with PyTorch's default per-tensor Adam, to show what ``foreach=True`` brings
+        then GCSL with PyTorch's default per-tensor Adam, to show what ``foreach=True`` brings, and GCSL with the
+        time-invariant policy, to show what the default time-varying policy's horizon input costs
     """
 
-    def make_gcsl(optimizer_kwargs: dict[str, Any]) -> GCSL:
+    def make_gcsl(optimizer_kwargs: dict[str, Any], **policy_kwargs: Any) -> GCSL:
         return GCSL(
             "MultiInputPolicy",
             env_id,
@@ -146,7 +148,7 @@ def make_learners(env_id: str, buffer_size: int, learning_starts: int, seed: int
             learning_starts=learning_starts,
             random_exploration_steps=learning_starts,
             batch_size=BATCH_SIZE,
-            policy_kwargs=dict(net_arch=NET_ARCH, n_bins=N_BINS, optimizer_kwargs=optimizer_kwargs),
+            policy_kwargs=dict(net_arch=NET_ARCH, n_bins=N_BINS, optimizer_kwargs=optimizer_kwargs, **policy_kwargs),
             seed=seed,
             device="cpu",
         )
@@ -154,6 +156,8 @@ def make_learners(env_id: str, buffer_size: int, learning_starts: int, seed: int
     gcsl = make_gcsl({})
     # PyTorch's CPU default, the per-tensor loop, which GCSL used before it asked for foreach=True
     gcsl_per_tensor_adam = make_gcsl(dict(foreach=False))
+    # The paper's time-invariant policy: what the horizon input of the default (time-varying) policy costs
+    gcsl_time_invariant = make_gcsl({}, horizon_conditioned=False)
     td3 = TD3(
         "MultiInputPolicy",
         env_id,
@@ -184,10 +188,13 @@ def make_learners(env_id: str, buffer_size: int, learning_starts: int, seed: int
         "TD3+HER": run_sb3(td3),
         "bare loop": bare.learn,
         "GCSL, Adam foreach=False": run_sb3(gcsl_per_tensor_adam),
+        "GCSL, time-invariant": run_sb3(gcsl_time_invariant),
     }
 
 
-def benchmark_env(env_id: str, steps: int, repeats: int, learning_starts: int, warmup: int, seed: int) -> list[dict]:
+def benchmark_env(
+    env_id: str, steps: int, repeats: int, learning_starts: int, warmup: int, seed: int, learners_kept: list[str] | None = None
+) -> list[dict]:
     """
     Warm every learner up, then time ``repeats`` rounds of ``steps`` env steps of each, alternating.
 
@@ -197,9 +204,12 @@ def benchmark_env(env_id: str, steps: int, repeats: int, learning_starts: int, w
     :param learning_starts: env steps before the first gradient step
     :param warmup: untimed env steps of each learner first
     :param seed: seed of every learner
+    :param learners_kept: names of the learners to time (None: all; GCSL, the reference of the ratios, always)
     :return: one row per learner: median, min and max steps/s, and the median per-round ratio of GCSL to it
     """
     learners = make_learners(env_id, warmup + repeats * steps, learning_starts, seed)
+    if learners_kept is not None:
+        learners = {name: run for name, run in learners.items() if name == "GCSL" or name in learners_kept}
     for run in learners.values():
         run(warmup)
     rates: dict[str, list[float]] = {name: [] for name in learners}
@@ -244,16 +254,22 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=1500, help="untimed env steps first (more than learning starts)")
     parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--seed", type=int, default=0, help="seed of every learner")
+    parser.add_argument("--learners", nargs="+", help="learners timed besides GCSL (default: all): 'GCSL, time-invariant'")
     parser.add_argument("--output", default="throughput.csv", help="CSV file name in benchmarks/results/")
     parser.add_argument("--commit", help="commit of the sb3_gcsl measured, for the CSV (default: this checkout's HEAD)")
     args = parser.parse_args()
 
     th.set_num_threads(args.threads)
+    if any(env_id not in gym.registry for env_id in args.envs):
+        import gymnasium_robotics  # PointMaze, Fetch
+
+        gym.register_envs(gymnasium_robotics)
     info = machine_info()
     commit = args.commit or git_commit()
     rows = []
     for env_id in args.envs:
-        for row in benchmark_env(env_id, args.steps, args.repeats, args.learning_starts, args.warmup, args.seed):
+        timed = benchmark_env(env_id, args.steps, args.repeats, args.learning_starts, args.warmup, args.seed, args.learners)
+        for row in timed:
             rows.append({**row, "commit": commit, "torch_threads": info["torch_threads"]})
     info["loadavg_1min_after"] = machine_info()["loadavg_1min"]
     print(info)

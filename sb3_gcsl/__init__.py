@@ -4,7 +4,7 @@ from sb3_gcsl.buffers import GCSLNextSamples, GCSLReplayBuffer, GCSLReplayBuffer
 from sb3_gcsl.common.evaluation import GoalEvalCallback
 from sb3_gcsl.export import export_onnx
 from sb3_gcsl.gcsl import GCSL
-from sb3_gcsl.policies import GCSLPolicy, MultiInputPolicy
+from sb3_gcsl.gcsl.policies import GCSLPolicy, MultiInputPolicy
 from sb3_gcsl.version import __version__
 from sb3_gcsl.wgcsl import WGCSL, WGCSLPolicy
 

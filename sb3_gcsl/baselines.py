@@ -11,7 +11,6 @@ saturating at the bounds of the action space, which the paper does not mention (
 the saturation on GoalPusher-v0).
 """
 
-from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -21,6 +20,8 @@ from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+from sb3_gcsl.common.validation import is_real
 
 # Which goal a sampled transition is relabeled with (the values of ``PaperHerReplayBuffer.sample_relabels``)
 ORIGINAL_GOAL, NEXT_GOAL, FUTURE_GOAL = 0, 1, 2
@@ -209,7 +210,7 @@ class ActionL2Penalty(th.nn.Module):
 
 def checked_weight(weight: Any) -> float:
     """:return: ``weight`` as a float; ValueError unless it is a finite number >= 0"""
-    if isinstance(weight, bool) or not isinstance(weight, Real) or not np.isfinite(weight) or weight < 0:
+    if not is_real(weight) or not np.isfinite(weight) or weight < 0:
         raise ValueError(f"The action penalty's weight must be a finite number >= 0, got {weight!r}")
     return float(weight)
 

@@ -13,6 +13,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
 from sb3_gcsl.common.spaces import check_achieved_goal_key, check_goal_observation_space
+from sb3_gcsl.common.validation import is_int, is_real
 
 # GCSLReplayBuffer's arrays besides ``observations`` with one row per transition slot: (buffer_size, n_envs, ...)
 _TRANSITION_ARRAYS = ("actions", "next_achieved_goals", "steps_to_end")
@@ -150,19 +151,11 @@ class GCSLReplayBuffer(HerReplayBuffer):
         check_achieved_goal_key(observation_space, achieved_goal_key)
         if optimize_memory_usage:
             raise ValueError("GCSLReplayBuffer does not support optimize_memory_usage=True; it stores no next_observations.")
-        if max_relabel_horizon is not None and (
-            not isinstance(max_relabel_horizon, (int, np.integer))
-            or isinstance(max_relabel_horizon, bool)
-            or max_relabel_horizon < 1
-        ):
+        if max_relabel_horizon is not None and (not is_int(max_relabel_horizon) or max_relabel_horizon < 1):
             raise ValueError(f"max_relabel_horizon must be None or an int >= 1, got {max_relabel_horizon!r}.")
-        if relabel_discount is not None and (
-            not isinstance(relabel_discount, (int, float, np.floating))
-            or isinstance(relabel_discount, bool)
-            or not 0.0 < relabel_discount <= 1.0
-        ):
+        if relabel_discount is not None and (not is_real(relabel_discount) or not 0.0 < relabel_discount <= 1.0):
             raise ValueError(f"relabel_discount must be None or a number in (0, 1] such as 0.98, got {relabel_discount!r}.")
-        if not isinstance(buffer_size, (int, np.integer)) or buffer_size < n_envs:
+        if not is_int(buffer_size) or buffer_size < n_envs:
             raise ValueError(f"buffer_size must be an int of at least n_envs={n_envs}, got {buffer_size!r}.")
         # Skip HerReplayBuffer/DictReplayBuffer allocations (next_observations, infos, ...): only BaseBuffer's bookkeeping
         BaseBuffer.__init__(self, buffer_size, observation_space, action_space, device, n_envs=n_envs)

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from torch import nn
 
 from sb3_gcsl.gcsl import GCSL
-from sb3_gcsl.policies import GCSLPolicy
+from sb3_gcsl.gcsl.policies import GCSLPolicy
 
 HORIZON_INPUT = "remaining_horizon"
 ACTION_OUTPUT = "action"

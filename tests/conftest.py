@@ -15,6 +15,32 @@ from tests import goal_envs  # noqa: F401  (the test-only goal envs register the
 # Tests run side by side on small machines: one thread per process is faster than contention
 th.set_num_threads(1)
 
+# Modules that run the benchmark scripts, execute the documentation's snippets or train to a success threshold: all
+# their tests are marked slow (as are single slow tests elsewhere), so that `-m "not slow"` is a quick tier
+SLOW_MODULES = {
+    "test_ablations",
+    "test_action_saturation",
+    "test_benchmark_reruns",
+    "test_docs",
+    "test_figure3_ray",
+    "test_figure3_resume",
+    "test_figure4",
+    "test_figure6",
+    "test_final_success",
+    "test_learning",
+    "test_plot_figure3",
+    "test_reference_policies",
+    "test_success_by_goal",
+    "test_time_to_success",
+    "test_zoo",
+}
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        if item.path.stem in SLOW_MODULES:
+            item.add_marker(pytest.mark.slow)
+
 
 @pytest.fixture(scope="session")
 def robotics_envs() -> None:

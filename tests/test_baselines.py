@@ -204,6 +204,7 @@ def test_td3_on_four_rooms(tmp_path):
     assert loaded.num_timesteps == 400 and loaded.replay_buffer.pos == 400
 
 
+@pytest.mark.slow
 def test_zoo_td3_yml_uses_the_paper_buffer(tmp_path):
     # rl_zoo3 evals the replay_buffer_class string in rl_zoo3.exp_manager, where get_class_by_name is imported
     command = [
@@ -346,6 +347,7 @@ def test_action_penalty_needs_a_deterministic_actor():
         add_action_penalty(GCSL("MultiInputPolicy", "GoalFourRooms-v0"), 0.02)
 
 
+@pytest.mark.slow
 def test_zoo_runs_td3_with_the_action_penalty_callback(tmp_path):
     with open(CONF_DIR / "td3.yml") as conf_file:
         entry = yaml.safe_load(conf_file)["GoalFourRooms-v0"]

@@ -366,6 +366,7 @@ def test_pickle_of_an_empty_or_full_buffer(lengths):
         check_relabeling(loaded.sample(512), {0: 30, 1: 30, 2: 30, 3: 30})  # the tail of episode 0 survives
 
 
+@pytest.mark.slow
 def test_save_replay_buffer_file_size(tmp_path):
     from sb3_gcsl import GCSL
 

@@ -529,6 +529,7 @@ def test_fetch_reach_expert_dataset():
 # --- Demonstrations help (paper Section 5.4) ---
 
 
+@pytest.mark.slow
 def test_demonstrations_reach_goals_that_scratch_does_not():
     """
     Same env steps (1,000) and gradient steps (2,000 offline + 1,000 online) with and without 100 scripted expert

@@ -20,6 +20,7 @@ def trained_parameters(seed: int, env_id: str, n_envs: int) -> list[th.Tensor]:
     return [p.detach().clone() for p in model.policy.parameters()]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env_id, n_envs", [("PointGoal-v0", 1), ("PointGoalDiscrete-v0", 1), ("PointGoal-v0", 2)])
 def test_same_seed_same_parameters(env_id, n_envs):
     first, second = trained_parameters(3, env_id, n_envs), trained_parameters(3, env_id, n_envs)

@@ -48,6 +48,7 @@ def test_final_distance_from_terminal_observation_and_threshold():
         evaluate_goal_policy(RandomModel(), env, n_eval_episodes=0)
 
 
+@pytest.mark.slow
 def test_goal_eval_callback_with_td3_her(tmp_path):
     env = gym.make("GoalLunarLanderContinuous-v0")
     model = TD3(

@@ -117,6 +117,7 @@ def test_skip_keys_leave_a_key_out_of_the_features():
         GoalImageExtractor(image_goal_space(), skip_keys=("goal_image",))
 
 
+@pytest.mark.slow
 def test_image_env_policy_skips_the_achieved_goal_that_is_the_observation(tmp_path):
     # GoalLunarLanderImage-v0: achieved_goal is the observation image (achieved_goal_key), so it is encoded once
     model = GCSL("MultiInputPolicy", "GoalLunarLanderImage-v0", buffer_size=500, learning_starts=60, seed=0)
@@ -169,6 +170,7 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform != "linux" or platform.libc_ver()[0] != "glibc", reason="a glibc malloc setting")
 def test_keep_freed_memory_reuses_large_blocks():
     # In fresh interpreters: the setting is the whole process's. Without it, each step faults its large tensors' pages

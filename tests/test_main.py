@@ -20,6 +20,7 @@ def run_main(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     return result
 
 
+@pytest.mark.slow
 def test_help_names_the_command_and_shows_defaults(tmp_path):
     out = run_main("--help", cwd=tmp_path).stdout
     assert out.startswith("usage: python -m sb3_gcsl")
@@ -32,6 +33,7 @@ def test_random_steps_default_is_the_library_default():
     assert parse_args([]).random_steps == library_default == 10_000
 
 
+@pytest.mark.slow
 def test_paper_env_run_shows_progress_without_robotics_warning(tmp_path):
     result = run_main("--timesteps", "300", "--eval-episodes", "2", "--save", "model_<env>", cwd=tmp_path)
     assert "300/300" in result.stdout  # SB3's progress bar (tqdm + rich), on by default
@@ -40,6 +42,7 @@ def test_paper_env_run_shows_progress_without_robotics_warning(tmp_path):
     assert (tmp_path / "model_GoalFourRooms-v0.zip").is_file()
 
 
+@pytest.mark.slow
 @pytest.mark.usefixtures("robotics_envs")  # the CLI imports gymnasium-robotics itself; skip where missing
 def test_robotics_env_id_imports_gymnasium_robotics(tmp_path):
     result = run_main("--env", "FetchReach-v4", "--timesteps", "50", "--eval-episodes", "1", "--no-progress-bar",

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 from sb3_gcsl import GCSL
 from tests.resume_worker import GCSL_KWARGS, PREFIX
@@ -35,6 +36,7 @@ def last_checkpoint(checkpoint_dir: Path) -> tuple[int, GCSL]:
     raise AssertionError(f"No complete checkpoint among steps {steps}")
 
 
+@pytest.mark.slow
 def test_resume_after_sigkill(tmp_path):
     process = subprocess.Popen(
         [sys.executable, "-m", "tests.resume_worker", str(tmp_path), str(TOTAL_STEPS), str(SAVE_FREQ), "0.005"],

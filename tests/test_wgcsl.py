@@ -190,6 +190,7 @@ def test_runs(make_env):
     assert 0.0 < logged["train/mean_weight"] <= 10.0
 
 
+@pytest.mark.slow
 def test_rl_zoo3_train_and_enjoy(tmp_path):
     env_args = ["--env", "GoalFourRooms-v0", "--gym-packages", "sb3_gcsl.envs", "--num-threads", "1"]
     commands = [

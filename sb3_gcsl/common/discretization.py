@@ -8,6 +8,7 @@ from gymnasium import spaces
 from torch.nn import functional as F
 
 from sb3_gcsl.common.spaces import check_action_space
+from sb3_gcsl.common.validation import is_int
 
 DISCRETIZATION_MODES = ("auto", "joint", "factorized")
 
@@ -176,9 +177,7 @@ def _sample_categorical(logits: th.Tensor) -> th.Tensor:
 def _bins_per_dimension(n_bins: int | Sequence[int], n_dims: int) -> np.ndarray:
     """Validate ``n_bins`` (an int or one int per dimension, each at least 2) and expand it to one count per dimension."""
     values = [n_bins] if isinstance(n_bins, (int, np.integer)) else n_bins
-    if not isinstance(values, Sequence | np.ndarray) or not all(
-        isinstance(value, (int, np.integer)) and not isinstance(value, bool) for value in values
-    ):
+    if not isinstance(values, Sequence | np.ndarray) or not all(is_int(value) for value in values):
         raise TypeError(f"n_bins must be an int or a sequence of ints (one per action dimension), got {n_bins!r}.")
     if len(values) not in (1, n_dims):
         raise ValueError(

@@ -2,6 +2,8 @@ import io
 import json
 import pathlib
 import pickle
+import time
+import warnings
 import zipfile
 from typing import Any, ClassVar, TypeVar
 
@@ -9,17 +11,22 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.callbacks import CallbackList, ProgressBarCallback
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFreq, TrainFrequencyUnit
+from stable_baselines3.common.utils import configure_logger
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_gcsl.buffers import GCSLReplayBuffer
+from sb3_gcsl.buffers import GCSLReplayBuffer, GCSLReplayBufferSamples
+from sb3_gcsl.common.datasets import BIN_MATCH_TOLERANCE, prepare_episodes
+from sb3_gcsl.common.horizon import DEFAULT_HORIZON, EpisodeStepCounter, time_limit
 from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
 from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
-from sb3_gcsl.policies import GCSLPolicy, MultiInputPolicy
+from sb3_gcsl.common.validation import check_int, is_int, is_real
+from sb3_gcsl.gcsl.policies import GCSLPolicy, MultiInputPolicy
 
 SelfGCSL = TypeVar("SelfGCSL", bound="GCSL")
 
@@ -63,8 +70,8 @@ class GCSL(OffPolicyAlgorithm):
     :param learning_starts: number of env steps collected before the first gradient step
     :param batch_size: minibatch size of each gradient step
     :param train_freq: how much to collect between training blocks, as in SB3 (e.g. ``(1, "episode")``);
-        ``None`` means one episode with one env, and one episode length (the env's time limit, else 50) of steps
-        per env with several envs, since SB3 trains per episode only with one env
+        ``None`` means one episode with one env, and one episode length (the env's time limit, else
+        ``DEFAULT_HORIZON``, 50) of steps per env with several envs, since SB3 trains per episode only with one env
     :param gradient_steps: gradient steps per training block; -1 means as many as env steps collected
     :param random_exploration_steps: number of first env steps taken with uniformly random (discretized) actions
         (actions are also random before ``learning_starts``)
@@ -77,10 +84,10 @@ class GCSL(OffPolicyAlgorithm):
         sets ``achieved_goal_key``, an env with an ``achieved_goal_key`` attribute (the image envs of
         :mod:`sb3_gcsl.envs.image`: ``"observation"``) gives it, so that each image is stored once
     :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``n_bins``, ``discretization``,
-        ``horizon_conditioned``, ``max_horizon``, ...). Unless given, ``horizon_conditioned`` is True when the env
-        has a time limit (the paper's time-varying policy pi(a | s, g, h), ``max_horizon`` = the time limit): it
-        reaches more goals (docs/RESULTS.md). ``horizon_conditioned=False`` is the paper's default, time-invariant
-        policy, which ``zoo_hyperparams/gcsl.yml`` uses on the paper's tasks
+        ``horizon_conditioned``, ``max_horizon``, ...). Unless given, ``max_horizon`` is the env's time limit, so
+        that the policy is the paper's time-varying pi(a | s, g, h) on envs with one (``GCSLPolicy`` decides, see its
+        ``horizon_conditioned``); ``horizon_conditioned=False`` is the paper's default, time-invariant policy, which
+        ``zoo_hyperparams/gcsl.yml`` uses on the paper's tasks
     :param stats_window_size: window size for the rollout logging (success rate, episode length)
     :param tensorboard_log: the log location for tensorboard (if None, no logging)
     :param verbose: 0 no output, 1 info messages, 2 debug messages
@@ -150,22 +157,20 @@ class GCSL(OffPolicyAlgorithm):
         self.random_exploration_steps = random_exploration_steps
         self.exploration_alpha = exploration_alpha
         self.exploration_epsilon = exploration_epsilon
-        self._episode_steps: np.ndarray | None = None
+        # Steps taken in each env's episode during rollouts: the remaining horizon of a horizon-conditioned policy
+        self._rollout_steps = EpisodeStepCounter()
         # Saved with the model, so that a load with another number of envs derives the default again
         self._default_train_freq = train_freq is None
 
         if self.env is not None:
-            horizon = _time_limit(self.env)
+            horizon = time_limit(self.env)
             self._resolve_train_freq()
             if horizon is not None and self.buffer_size < horizon * self.n_envs:
                 raise ValueError(
                     f"buffer_size={self.buffer_size} cannot hold one episode ({horizon} steps) of each of the "
                     f"{self.n_envs} envs; use at least {horizon * self.n_envs}."
                 )
-            # The time-varying policy by default where the env has a time limit: measured, it reaches far more goals
-            # (docs/RESULTS.md); the paper's time-invariant one is policy_kwargs=dict(horizon_conditioned=False)
-            self.policy_kwargs.setdefault("horizon_conditioned", horizon is not None)
-            if self.policy_kwargs["horizon_conditioned"] and self.policy_kwargs.get("max_horizon") is None:
+            if self.policy_kwargs.get("max_horizon") is None and horizon is not None:
                 self.policy_kwargs["max_horizon"] = horizon
             self._skip_duplicate_image()
         if _init_setup_model:
@@ -197,15 +202,15 @@ class GCSL(OffPolicyAlgorithm):
         construction and in ``_setup_model``, hence also in ``load``, whose env may have more envs than the saved model.
         """
         if self._default_train_freq:
-            horizon = None if self.env is None else _time_limit(self.env)
-            self.train_freq = (1, "episode") if self.n_envs == 1 else (horizon or 50, "step")
+            horizon = None if self.env is None else time_limit(self.env)
+            self.train_freq = (1, "episode") if self.n_envs == 1 else (horizon or DEFAULT_HORIZON, "step")
         self._check_train_freq()
 
     def _check_train_freq(self) -> None:
         freq = self.train_freq if isinstance(self.train_freq, tuple) else (self.train_freq, "step")
         # A loaded model holds SB3's TrainFreq: show it as the tuple a user passes
         shown = (freq[0], freq[1].value) if isinstance(self.train_freq, TrainFreq) else self.train_freq
-        if not isinstance(freq[0], (int, np.integer)) or isinstance(freq[0], bool) or freq[0] < 1:
+        if not is_int(freq[0]) or freq[0] < 1:
             raise ValueError(
                 f"train_freq={shown!r} must collect at least one step or episode between training blocks: "
                 "use None, an int n >= 1 (steps) or a tuple (n, 'step' | 'episode')."
@@ -245,7 +250,7 @@ class GCSL(OffPolicyAlgorithm):
         if resets_env:
             # The env restarts its episodes: close the stored running ones so they are not glued to new ones
             self.replay_buffer.truncate_last_trajectory()
-            self._episode_steps = np.zeros(self.n_envs if self.env is None else self.env.num_envs, dtype=np.int64)
+            self._rollout_steps.reset(self.n_envs if self.env is None else self.env.num_envs)
         total_timesteps, callback = super()._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
@@ -275,7 +280,7 @@ class GCSL(OffPolicyAlgorithm):
             # The VecEnv's batched observations already have the policy's shapes (SB3 transposes images in the env
             # wrapper), so obs_to_tensor's deep copy and checks are not needed; the policy only reads them
             obs_tensor = {key: th.as_tensor(value, device=self.device) for key, value in self._last_obs.items()}
-            horizons = self.policy.remaining_horizons(self._episode_steps) if self.policy.horizon_conditioned else None
+            horizons = self.policy.remaining_horizons(self._rollout_steps.steps) if self.policy.horizon_conditioned else None
             with th.no_grad():
                 buffer_actions = (
                     self.policy.act(obs_tensor, horizons, False, self.exploration_alpha, self.exploration_epsilon)
@@ -299,8 +304,7 @@ class GCSL(OffPolicyAlgorithm):
             if "terminal_observation" in info:
                 check_finite_observation(info["terminal_observation"], self.num_timesteps)
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
-        self._episode_steps += 1
-        self._episode_steps[dones] = 0
+        self._rollout_steps.advance(dones)
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         """
@@ -312,29 +316,49 @@ class GCSL(OffPolicyAlgorithm):
         """
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        discretizer = self.policy.discretizer
-        losses, accuracies, entropies = [], [], []
+        stats = []
         for _ in range(gradient_steps):
             batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-            labels = discretizer.actions_to_labels(batch.actions)
-            logits = self.policy(batch.observations, batch.horizons)
-            nll = discretizer.negative_log_likelihood(logits, labels)
-            loss = (batch.weights * nll).mean()
+            loss, batch_stats = self._policy_loss(batch, batch.weights)
 
             self.policy.optimizer.zero_grad()
             loss.backward()
             self.policy.optimizer.step()
+            stats.append(batch_stats)
+        self._record_train_stats(gradient_steps, stats)
 
-            with th.no_grad():
-                losses.append(loss)
-                accuracies.append((discretizer.mode(logits) == labels).all(dim=1).float().mean())
-                entropies.append(discretizer.entropy(logits).mean())
+    # Logged as train/<name> by _record_train_stats: the entries of the stats of each gradient step
+    _train_stat_names: ClassVar[tuple[str, ...]] = ("loss", "accuracy", "entropy")
 
+    def _policy_loss(self, batch: GCSLReplayBufferSamples, weights: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """
+        GCSL's objective on a minibatch: the weighted negative log-likelihood of the taken actions given the relabeled
+        goals (and horizons), a cross-entropy over the policy's bins.
+
+        :param batch: relabeled tuples (s_t, a_t, g, h)
+        :param weights: weight of each tuple (the buffer's, or WGCSL's)
+        :return: the loss, and its statistics (loss, accuracy of the most likely bin, entropy), detached
+        """
+        discretizer = self.policy.discretizer
+        labels = discretizer.actions_to_labels(batch.actions)
+        logits = self.policy(batch.observations, batch.horizons)
+        loss = (weights * discretizer.negative_log_likelihood(logits, labels)).mean()
+        with th.no_grad():
+            accuracy = (discretizer.mode(logits) == labels).all(dim=1).float().mean()
+            entropy = discretizer.entropy(logits).mean()
+        return loss, th.stack((loss.detach(), accuracy, entropy))
+
+    def _record_train_stats(self, gradient_steps: int, stats: list[th.Tensor]) -> None:
+        """
+        Count the gradient steps of a training block and log the means of their statistics.
+
+        :param gradient_steps: gradient steps of the block
+        :param stats: one tensor per gradient step, an entry per name of ``_train_stat_names``
+        """
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        self.logger.record("train/loss", th.stack(losses).mean().item())
-        self.logger.record("train/accuracy", th.stack(accuracies).mean().item())
-        self.logger.record("train/entropy", th.stack(entropies).mean().item())
+        for name, value in zip(self._train_stat_names, th.stack(stats).mean(dim=0).tolist(), strict=True):
+            self.logger.record(f"train/{name}", value)
 
     def learn(
         self: SelfGCSL,
@@ -440,7 +464,7 @@ class GCSL(OffPolicyAlgorithm):
         self.replay_buffer = replay_buffer
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_episode_steps"]
+        return [*super()._excluded_save_params(), "_rollout_steps"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer"], []
@@ -458,9 +482,16 @@ class GCSL(OffPolicyAlgorithm):
             arrays with T + 1 rows, the initial observation first, and ``actions``, T rows in the env's action space)
         :return: the number of transitions added
         """
-        from sb3_gcsl import demonstrations
-
-        return demonstrations.add_demonstrations(self, source)
+        episodes, mapping = prepare_episodes(source, self.policy)
+        self.replay_buffer.add_episodes(episodes)
+        if mapping is not None and mapping.max_distance > BIN_MATCH_TOLERANCE:
+            warnings.warn(
+                f"add_demonstrations mapped {mapping.n_actions} continuous actions to the nearest of the policy's "
+                f"{self.policy.discretizer.sizes} bins: distance to the bin mean {mapping.mean_distance:.4g}, max "
+                f"{mapping.max_distance:.4g} (env action units). More bins (policy_kwargs=dict(n_bins=...)) map closer.",
+                stacklevel=2,
+            )
+        return sum(len(actions) for _, actions in episodes)
 
     def train_offline(
         self: SelfGCSL,
@@ -488,16 +519,85 @@ class GCSL(OffPolicyAlgorithm):
         :param progress_bar: display a progress bar of the gradient steps (tqdm and rich)
         :return: the trained model
         """
-        from sb3_gcsl import demonstrations
+        check_int("gradient_steps", gradient_steps, low=1)
+        check_int("log_interval", log_interval)
+        batch_size = self.batch_size if batch_size is None else batch_size
+        check_int("batch_size", batch_size, low=1)
+        if self.replay_buffer is None or self.replay_buffer._longest_episode == 0:
+            raise RuntimeError(
+                "train_offline needs finished episodes in the replay buffer: call model.add_demonstrations(...) first."
+            )
 
-        demonstrations.train_offline(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
+        _offline_training_loop(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
         return self
 
 
-def _time_limit(env) -> int | None:
-    """The episode length of the first env's ``TimeLimit`` (``spec.max_episode_steps``), if it has one."""
-    spec = env.get_attr("spec", indices=[0])[0]
-    return None if spec is None else spec.max_episode_steps
+def _offline_training_loop(
+    model: GCSL,
+    gradient_steps: int,
+    batch_size: int,
+    callback: MaybeCallback,
+    log_interval: int,
+    tb_log_name: str,
+    progress_bar: bool,
+) -> None:
+    """
+    ``GCSL.train_offline``'s loop (its arguments checked): ``gradient_steps`` calls of ``model.train(1)``, each
+    followed by one ``callback.on_step()`` (whose ``locals`` hold the ``model``); the ``train/*`` values are averaged
+    over each ``log_interval`` steps and dumped with the total number of gradient steps as the x-axis.
+    """
+    if not model._custom_logger:
+        model._logger = configure_logger(model.verbose, model.tensorboard_log, tb_log_name, True)
+    callback = model._init_callback(callback)
+    if progress_bar:
+        callback = CallbackList([callback, _GradientStepProgressBar()])
+        callback.init_callback(model)
+    logger = model.logger
+    start_time = time.time()
+    sums: dict[str, float] = {}
+    n_summed = 0
+    callback.on_training_start(locals(), globals())
+    for step in range(gradient_steps):
+        model._current_progress_remaining = 1.0 - step / gradient_steps  # a learning rate schedule runs over the steps
+        model.train(gradient_steps=1, batch_size=batch_size)
+        # train() records the values of its one step: average them over the log interval, as train(n) does over n
+        for key, value in logger.name_to_value.items():
+            if key.startswith("train/") and key != "train/n_updates" and isinstance(value, (int, float)):
+                sums[key] = sums.get(key, 0.0) + value
+        n_summed += 1
+        if log_interval > 0 and (step + 1) % log_interval == 0:
+            _dump_offline_logs(model, sums, n_summed, start_time, step + 1)
+            sums, n_summed = {}, 0
+        callback.update_locals(locals())
+        if not callback.on_step():
+            break
+    if n_summed > 0:
+        _dump_offline_logs(model, sums, n_summed, start_time, step + 1)
+    callback.on_training_end()
+
+
+class _GradientStepProgressBar(ProgressBarCallback):
+    """SB3's progress bar, counting gradient steps."""
+
+    def _on_training_start(self) -> None:
+        from tqdm.rich import tqdm
+
+        self.pbar = tqdm(total=self.locals["gradient_steps"])
+
+    def _on_step(self) -> bool:
+        self.pbar.update(1)
+        return True
+
+
+def _dump_offline_logs(model: GCSL, sums: dict[str, float], n_summed: int, start_time: float, steps: int) -> None:
+    logger = model.logger
+    for key, total in sums.items():
+        logger.record(key, total / max(n_summed, 1), exclude=logger.name_to_excluded.get(key))
+    elapsed = max(time.time() - start_time, 1e-9)
+    logger.record("time/gradient_steps", steps)
+    logger.record("time/gradient_steps_per_second", int(steps / elapsed))
+    logger.record("time/time_elapsed", int(elapsed), exclude="tensorboard")
+    logger.dump(step=model._n_updates)
 
 
 def _check_model_file(path: str | pathlib.Path | io.BufferedIOBase) -> dict[str, Any]:
@@ -560,16 +660,13 @@ def _check_hyperparameters(
         ("random_exploration_steps", random_exploration_steps, 0),
         ("gradient_steps", gradient_steps, -1),
     ):
-        if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
-            raise TypeError(f"{name} must be an int, got {value!r}.")
-        if value < low:
-            raise ValueError(f"{name} must be at least {low}, got {value}.")
+        check_int(name, value, low)
     if not callable(learning_rate) and not (
         isinstance(learning_rate, (int, float)) and np.isfinite(learning_rate) and learning_rate > 0
     ):
         raise ValueError(f"learning_rate must be a positive finite number or a schedule, got {learning_rate!r}.")
     for name, value in (("exploration_alpha", exploration_alpha), ("exploration_epsilon", exploration_epsilon)):
-        if not isinstance(value, (int, float, np.number)) or isinstance(value, bool):
+        if not is_real(value):
             raise TypeError(f"{name} must be a number, got {value!r}.")
     if not exploration_alpha >= 0.0:  # also rejects NaN
         raise ValueError(

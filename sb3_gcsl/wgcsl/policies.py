@@ -9,7 +9,8 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_gcsl.policies import GCSLPolicy
+from sb3_gcsl.common.validation import check_layer_sizes
+from sb3_gcsl.gcsl.policies import GCSLPolicy
 
 
 class WGCSLPolicy(GCSLPolicy):
@@ -41,10 +42,7 @@ class WGCSLPolicy(GCSLPolicy):
         **kwargs: Any,
     ):
         super().__init__(observation_space, action_space, lr_schedule, *args, **kwargs)
-        if value_net_arch is not None and not all(
-            isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in value_net_arch
-        ):
-            raise ValueError(f"value_net_arch must be None or a list of positive layer sizes, got {value_net_arch!r}.")
+        check_layer_sizes("value_net_arch", value_net_arch)
         self.value_net_arch = list(self.net_arch if value_net_arch is None else value_net_arch)
         features_extractor = self.make_features_extractor()
         mlp = create_mlp(features_extractor.features_dim, 1, self.value_net_arch, self.activation_fn)

@@ -5,18 +5,16 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 import torch as th
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
 from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
-from sb3_gcsl.buffers import GCSLNextSamples, GCSLReplayBuffer
-from sb3_gcsl.gcsl.gcsl import GCSL, _time_limit
+from sb3_gcsl.buffers import GCSLNextSamples
+from sb3_gcsl.common.horizon import DEFAULT_HORIZON, time_limit
+from sb3_gcsl.gcsl.gcsl import GCSL
 from sb3_gcsl.wgcsl.policies import MultiInputPolicy, WGCSLPolicy
 
 SelfWGCSL = TypeVar("SelfWGCSL", bound="WGCSL")
-
-# Logged as train/<name>: means over a training block
-_TRAIN_STATS = ("loss", "accuracy", "entropy", "value_loss", "mean_weight", "advantage_threshold")
 
 
 class WGCSL(GCSL):
@@ -53,17 +51,9 @@ class WGCSL(GCSL):
     :param policy: the policy model to use (``"MultiInputPolicy"`` or a ``WGCSLPolicy`` subclass)
     :param env: the goal-conditioned env (Dict observation {observation, achieved_goal, desired_goal}),
         or its registered id
-    :param learning_rate: learning rate of Adam (policy and V), a float or a schedule of the remaining progress (1 to 0)
-    :param buffer_size: replay buffer capacity in transitions
-    :param learning_starts: number of env steps collected before the first gradient step
-    :param batch_size: minibatch size of each gradient step
     :param tau: Polyak coefficient of V's target network, per gradient step
-    :param gamma: discount of V and of the relabeling weight; None: 1 - 1/T, T the env's time limit (else 50)
-    :param train_freq: how much to collect between training blocks (see ``GCSL``)
-    :param gradient_steps: gradient steps per training block; -1 means as many as env steps collected
-    :param random_exploration_steps: number of first env steps taken with uniformly random (discretized) actions
-    :param exploration_alpha: after the random phase, actions are drawn from pi_explore proportional to pi^alpha
-    :param exploration_epsilon: probability of replacing a stochastic action by a uniformly random one
+    :param gamma: discount of V and of the relabeling weight; None: 1 - 1/T, T the env's time limit (else
+        ``DEFAULT_HORIZON``, 50)
     :param advantage_beta: inverse temperature beta of the exponential advantage weight (authors: 1; 0 turns it off)
     :param advantage_clip: largest exponential advantage weight (authors: 10)
     :param best_advantage_percentile: final percentile of the best-advantage filter (authors: 80; 0 turns it off)
@@ -76,16 +66,12 @@ class WGCSL(GCSL):
         at most this. None: ask the env's ``compute_reward`` (through ``env_method``), reached where it gives the
         reward of g itself (so the -1/0 and 0/1 sparse rewards of goal envs both work; a dense reward then means exact
         equality), or, for an env without ``compute_reward``, exact equality
-    :param replay_buffer_class: ``GCSLReplayBuffer`` or a subclass
-    :param replay_buffer_kwargs: keyword arguments of the replay buffer; ``relabel_discount`` defaults to gamma (WGCSL's
-        discounted relabeling weight), pass ``relabel_discount=None`` to turn it off
-    :param policy_kwargs: keyword arguments of the policy (``GCSLPolicy``'s, and ``value_net_arch``)
-    :param stats_window_size: window size for the rollout logging (success rate, episode length)
-    :param tensorboard_log: the log location for tensorboard (if None, no logging)
-    :param verbose: 0 no output, 1 info messages, 2 debug messages
-    :param seed: seed of the pseudo random generators
-    :param device: device of the policy ("cpu", "cuda", "auto")
     :param _init_setup_model: whether or not to build the network at the creation of the instance
+    :param kwargs: GCSL's parameters, by keyword, with GCSL's defaults (``learning_rate``, for V too,
+        ``buffer_size``, ``batch_size``, ``random_exploration_steps``, ``exploration_alpha``, ``policy_kwargs``
+        (``GCSLPolicy``'s and ``value_net_arch``), ...; see ``GCSL``); in ``replay_buffer_kwargs``,
+        ``relabel_discount`` defaults to gamma (WGCSL's discounted relabeling weight), ``relabel_discount=None``
+        turns it off
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MultiInputPolicy": MultiInputPolicy}
@@ -95,17 +81,8 @@ class WGCSL(GCSL):
         self,
         policy: str | type[WGCSLPolicy],
         env: GymEnv | str,
-        learning_rate: float | Schedule = 5e-4,
-        buffer_size: int = 1_000_000,
-        learning_starts: int = 1_000,
-        batch_size: int = 256,
         tau: float = 0.025,
         gamma: float | None = None,
-        train_freq: int | tuple[int, str] | None = None,
-        gradient_steps: int = -1,
-        random_exploration_steps: int = 10_000,
-        exploration_alpha: float = 1.0,
-        exploration_epsilon: float = 0.0,
         advantage_beta: float = 1.0,
         advantage_clip: float = 10.0,
         best_advantage_percentile: float = 80.0,
@@ -113,41 +90,13 @@ class WGCSL(GCSL):
         filtered_weight: float = 0.05,
         advantage_queue_size: int = 50_000,
         distance_threshold: float | None = None,
-        replay_buffer_class: type[GCSLReplayBuffer] | None = None,
-        replay_buffer_kwargs: dict[str, Any] | None = None,
-        policy_kwargs: dict[str, Any] | None = None,
-        stats_window_size: int = 100,
-        tensorboard_log: str | None = None,
-        verbose: int = 0,
-        seed: int | None = None,
-        device: th.device | str = "auto",
         _init_setup_model: bool = True,
+        **kwargs: Any,
     ):
-        super().__init__(
-            policy,
-            env,
-            learning_rate,
-            buffer_size,
-            learning_starts,
-            batch_size,
-            train_freq,
-            gradient_steps,
-            random_exploration_steps,
-            exploration_alpha,
-            exploration_epsilon,
-            replay_buffer_class,
-            replay_buffer_kwargs,
-            policy_kwargs,
-            stats_window_size,
-            tensorboard_log,
-            verbose,
-            seed,
-            device,
-            _init_setup_model=False,
-        )
+        super().__init__(policy, env, _init_setup_model=False, **kwargs)
         if gamma is None:
-            horizon = None if self.env is None else _time_limit(self.env)
-            gamma = 1.0 - 1.0 / (horizon or 50)
+            horizon = None if self.env is None else time_limit(self.env)
+            gamma = 1.0 - 1.0 / (horizon or DEFAULT_HORIZON)
         _check_wgcsl_hyperparameters(
             tau, gamma, advantage_beta, advantage_clip, best_advantage_percentile, best_advantage_percentile_step,
             filtered_weight, advantage_queue_size, distance_threshold,
@@ -183,7 +132,6 @@ class WGCSL(GCSL):
         """
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        discretizer = self.policy.discretizer
         stats = []
         for _ in range(gradient_steps):
             batch, following = self.replay_buffer.sample_with_next(batch_size, env=self._vec_normalize_env)
@@ -191,25 +139,22 @@ class WGCSL(GCSL):
             values = self.policy.value(batch.observations)
             value_loss = F.mse_loss(values, td_targets)
             weights, threshold = self._sample_weights(batch.weights, td_targets - values.detach())
-            labels = discretizer.actions_to_labels(batch.actions)
-            logits = self.policy(batch.observations, batch.horizons)
-            loss = (weights * discretizer.negative_log_likelihood(logits, labels)).mean()
+            loss, policy_stats = self._policy_loss(batch, weights)
 
             # The actor and V share no parameter: one step on the sum updates each by its own loss
             self.policy.optimizer.zero_grad()
             (loss + value_loss).backward()
             self.policy.optimizer.step()
             polyak_update(self.policy.value_net.parameters(), self.policy.value_net_target.parameters(), self.tau)
+            stats.append(th.cat((policy_stats, th.stack((value_loss.detach(), weights.mean(), threshold)))))
+        self._record_train_stats(gradient_steps, stats)
 
-            with th.no_grad():
-                accuracy = (discretizer.mode(logits) == labels).all(dim=1).float().mean()
-                entropy = discretizer.entropy(logits).mean()
-                stats.append(th.stack((loss, accuracy, entropy, value_loss, weights.mean(), threshold)))
-
-        self._n_updates += gradient_steps
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for key, value in zip(_TRAIN_STATS, th.stack(stats).mean(dim=0).tolist(), strict=True):
-            self.logger.record(f"train/{key}", value)
+    _train_stat_names: ClassVar[tuple[str, ...]] = (
+        *GCSL._train_stat_names,
+        "value_loss",
+        "mean_weight",
+        "advantage_threshold",
+    )
 
     def _td_targets(self, following: GCSLNextSamples) -> th.Tensor:
         """

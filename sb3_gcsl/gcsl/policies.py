@@ -1,0 +1,285 @@
+"""Goal-conditioned policies over discretized actions."""
+
+import inspect
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, CombinedExtractor, create_mlp
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from torch import nn
+
+from sb3_gcsl.common.discretization import ActionDiscretizer
+from sb3_gcsl.common.horizon import EpisodeStepCounter
+from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
+from sb3_gcsl.common.validation import check_layer_sizes
+
+HORIZON_ENCODINGS = ("scalar", "thermometer")
+
+
+class GCSLPolicy(BasePolicy):
+    """
+    Goal-conditioned policy pi(a | s, g [, h]): features of the observation dict (state and goal), optionally the
+    remaining horizon h, then an MLP that outputs logits over a discretized action grid (paper, Appendix A.1).
+
+    Acting with a horizon-conditioned policy (``horizon_conditioned=True``) commands h = ``max_horizon`` - steps
+    already taken in each env's episode. ``predict`` returns that step count, incremented, as its next ``state``:
+    ``evaluate_policy``, rl_zoo3's ``enjoy`` or a loop that feeds back ``state`` and ``episode_start`` count exactly.
+    A loop that passes no ``state`` (``model.predict(obs)`` once per env step, the usual SB3 loop) is counted by the
+    policy itself: its count for an env restarts when ``episode_start`` says so, when the env's ``desired_goal``
+    changes (a goal env samples a new goal at every reset) or after ``max_horizon`` steps. Only a loop that resets
+    to the same goal before the time limit, with no ``state`` nor ``episode_start``, would be miscounted.
+
+    :param observation_space: goal-conditioned ``Dict`` observation space
+    :param action_space: ``Box`` (finite bounds), ``Discrete`` or ``MultiDiscrete``
+    :param lr_schedule: learning rate schedule (only its initial value is used to build the optimizer)
+    :param net_arch: hidden layer sizes (authors: [400, 300])
+    :param activation_fn: activation function of the hidden layers
+    :param n_bins: bins per Box action dimension: an int or one int per dimension (authors: 3)
+    :param discretization: ``"joint"``, ``"factorized"`` or ``"auto"`` (see ``ActionDiscretizer``)
+    :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
+    :param horizon_conditioned: feed the remaining horizon h as an input (the paper's time-varying policy). The
+        default, None, decides it here, for GCSL and every caller: True exactly when ``max_horizon`` is known, which
+        GCSL sets to the env's time limit (measured, the time-varying policy reaches more goals: docs/RESULTS.md).
+        False is the paper's default, time-invariant policy pi(a | s, g)
+    :param horizon_encoding: how h enters the network: ``"scalar"`` (h / max_horizon) or ``"thermometer"`` (the
+        authors' "reverse temperature" encoding, a 0/1 vector of length max_horizon whose entry i is 1[i >= h])
+    :param max_horizon: episode length T (GCSL fills it from the env's time limit); required when
+        ``horizon_conditioned=True``
+    :param features_extractor_class: features extractor for the observation dict; ``None``: the paper's shared
+        convolutional encoder (``GoalImageExtractor``) when the space has image keys (SB3's ``is_image_space``), else
+        SB3's ``CombinedExtractor`` (every key flattened)
+    :param features_extractor_kwargs: keyword arguments of the features extractor
+    :param normalize_images: whether to divide image observations by 255
+    :param optimizer_class: optimizer class
+    :param optimizer_kwargs: keyword arguments of the optimizer, besides the learning rate (``foreach=True`` unless
+        given, or ``fused`` is, where the optimizer accepts it)
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Dict,
+        action_space: spaces.Space,
+        lr_schedule: Schedule,
+        net_arch: list[int] | None = None,
+        activation_fn: type[nn.Module] = nn.ReLU,
+        n_bins: int | Sequence[int] = 3,
+        discretization: str = "auto",
+        max_joint_actions: int = 100,
+        horizon_conditioned: bool | None = None,
+        max_horizon: int | None = None,
+        horizon_encoding: str = "scalar",
+        features_extractor_class: type[BaseFeaturesExtractor] | None = None,
+        features_extractor_kwargs: dict[str, Any] | None = None,
+        normalize_images: bool = True,
+        optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
+        optimizer_kwargs: dict[str, Any] | None = None,
+    ):
+        if features_extractor_class is None:
+            has_images = isinstance(observation_space, spaces.Dict) and image_keys(observation_space, not normalize_images)
+            features_extractor_class = GoalImageExtractor if has_images else CombinedExtractor
+        super().__init__(
+            observation_space,
+            action_space,
+            features_extractor_class,
+            features_extractor_kwargs,
+            optimizer_class=optimizer_class,
+            optimizer_kwargs=optimizer_kwargs,
+            normalize_images=normalize_images,
+            squash_output=isinstance(action_space, spaces.Box),
+        )
+        if not normalize_images and issubclass(self.features_extractor_class, GoalImageExtractor):
+            self.features_extractor_kwargs.update(normalized_image=True)  # as SB3 does for its CombinedExtractor
+        if horizon_conditioned is None:
+            horizon_conditioned = max_horizon is not None
+        if horizon_conditioned and (not isinstance(max_horizon, (int, np.integer)) or max_horizon < 1):
+            raise ValueError(
+                f"horizon_conditioned=True needs max_horizon, the episode length, as an int >= 1 (got {max_horizon!r}). "
+                "Use an env with a TimeLimit or pass policy_kwargs=dict(max_horizon=...)."
+            )
+        if horizon_encoding not in HORIZON_ENCODINGS:
+            raise ValueError(f"horizon_encoding must be one of {HORIZON_ENCODINGS}, got {horizon_encoding!r}.")
+        check_layer_sizes("net_arch", net_arch)
+        self.net_arch = [400, 300] if net_arch is None else list(net_arch)
+        self.activation_fn = activation_fn
+        self.n_bins = n_bins
+        self.discretization = discretization
+        self.max_joint_actions = max_joint_actions
+        self.horizon_conditioned = horizon_conditioned
+        self.max_horizon = max_horizon
+        self.horizon_encoding = horizon_encoding
+        self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
+        # predict's own per-env step count and last goals, for loops that pass no state (horizon-conditioned only)
+        self._step_counter = EpisodeStepCounter()
+        self._counted_goals: np.ndarray | None = None
+
+        self.features_extractor = self.make_features_extractor()
+        horizon_dim = (1 if horizon_encoding == "scalar" else max_horizon) if horizon_conditioned else 0
+        input_dim = self.features_extractor.features_dim + horizon_dim  # type: ignore[operator]
+        self.logits_net = nn.Sequential(*create_mlp(input_dim, self.discretizer.n_logits, self.net_arch, activation_fn))
+        optimizer_kwargs = dict(self.optimizer_kwargs)
+        if "fused" not in optimizer_kwargs and "foreach" in inspect.signature(self.optimizer_class).parameters:
+            # On the CPU PyTorch defaults to a Python loop over the parameters; the multi-tensor implementation gives
+            # the same updates in fewer kernel calls (a large share of a step of this small MLP)
+            optimizer_kwargs.setdefault("foreach", True)
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **optimizer_kwargs)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            net_arch=self.net_arch,
+            activation_fn=self.activation_fn,
+            n_bins=self.n_bins,
+            discretization=self.discretization,
+            max_joint_actions=self.max_joint_actions,
+            horizon_conditioned=self.horizon_conditioned,
+            max_horizon=self.max_horizon,
+            horizon_encoding=self.horizon_encoding,
+            features_extractor_class=self.features_extractor_class,
+            features_extractor_kwargs=self.features_extractor_kwargs,
+            normalize_images=self.normalize_images,
+            optimizer_class=self.optimizer_class,
+            optimizer_kwargs=self.optimizer_kwargs,
+        )
+        return data
+
+    def forward(self, obs: PyTorchObs, horizons: th.Tensor | None = None) -> th.Tensor:
+        """
+        :param obs: observation dict; ``desired_goal`` is the goal to reach
+        :param horizons: remaining horizon of each sample (used only when ``horizon_conditioned``)
+        :return: action logits, shape (batch, discretizer.n_logits)
+        """
+        features = self.extract_features(obs, self.features_extractor)
+        if self.horizon_conditioned:
+            if horizons is None:
+                raise ValueError("This policy is horizon-conditioned: pass the remaining horizons.")
+            features = th.cat((features, self.encode_horizons(horizons)), dim=1)
+        return self.logits_net(features)
+
+    def encode_horizons(self, horizons: th.Tensor) -> th.Tensor:
+        """
+        :param horizons: remaining horizons h, shape (batch,)
+        :return: the network input for them, shape (batch, 1) or (batch, max_horizon) (see ``horizon_encoding``)
+        """
+        horizons = horizons.float().reshape(-1, 1)
+        if self.horizon_encoding == "scalar":
+            return horizons / self.max_horizon
+        return (th.arange(self.max_horizon, device=horizons.device) >= horizons).float()  # type: ignore[arg-type]
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        if self.horizon_conditioned:
+            raise ValueError(
+                "A horizon-conditioned policy needs the steps taken in each episode: use predict(obs, state, "
+                "episode_start), or act(obs, horizons, deterministic) with the remaining horizons."
+            )
+        return self.act(observation, None, deterministic)
+
+    def act(
+        self,
+        obs: PyTorchObs,
+        horizons: th.Tensor | None,
+        deterministic: bool,
+        exploration_alpha: float = 1.0,
+        exploration_epsilon: float = 0.0,
+    ) -> th.Tensor:
+        """
+        :param obs: observation dict
+        :param horizons: remaining horizons (ignored unless ``horizon_conditioned``)
+        :param deterministic: take the most likely bin instead of sampling
+        :param exploration_alpha: sample from pi_explore proportional to pi^alpha (1: pi itself; ``inf``: most likely bin)
+        :param exploration_epsilon: probability of a uniformly random action instead
+        :return: actions in the policy's action space (scaled to [-1, 1] for Box), shape ``(batch, *action_shape)``
+        """
+        logits = self(obs, horizons)
+        if deterministic:
+            labels = self.discretizer.mode(logits)
+        else:
+            labels = self.discretizer.sample(logits, exploration_alpha, exploration_epsilon)
+        return self.discretizer.labels_to_actions(labels)
+
+    def _steps_taken(
+        self, observation: dict[str, np.ndarray], state: np.ndarray | None, episode_start: np.ndarray | None, batch_size: int
+    ) -> np.ndarray:
+        """
+        Steps already taken in each env's episode: ``state`` when given, else the policy's own count (advanced by
+        one for the next call), restarted for envs whose desired goal changed since the last call or that took
+        ``max_horizon`` steps; 0 where ``episode_start``.
+        """
+        if state is not None:
+            self._counted_goals = None  # the caller counts: a later loop without state starts afresh
+            steps_taken = np.array(state, dtype=np.int64).reshape(-1)
+        else:
+            goals = np.array(observation["desired_goal"]).reshape(batch_size, -1)
+            counter = self._step_counter
+            if self._counted_goals is None or len(counter.steps) != batch_size:
+                counter.reset(batch_size)
+            else:
+                counter.restart((goals != self._counted_goals).any(axis=1) | (counter.steps >= (self.max_horizon or 1)))
+            self._counted_goals = goals
+            steps_taken = counter.steps
+        if episode_start is not None:
+            steps_taken[np.asarray(episode_start, dtype=bool).reshape(-1)] = 0
+        steps_taken = steps_taken.copy()
+        if state is None:
+            self._step_counter.advance()
+        return steps_taken
+
+    def remaining_horizons(self, steps_taken: np.ndarray) -> th.Tensor:
+        """
+        :param steps_taken: number of steps already taken in each env's episode
+        :return: remaining horizon max_horizon - steps_taken, at least 1
+        """
+        horizon = self.max_horizon or 1
+        # Once per env step: two ufuncs and from_numpy cost a fifth of np.clip and as_tensor on so few values
+        remaining = np.minimum(np.maximum(horizon - np.asarray(steps_taken, dtype=np.int64), 1), horizon)
+        return th.from_numpy(remaining.astype(np.float32)).to(self.device)
+
+    def to_env_actions(self, actions: np.ndarray) -> np.ndarray:
+        """
+        :param actions: actions in the policy's action space (scaled to [-1, 1] for Box)
+        :return: the same actions in the env's action space
+        """
+        if isinstance(self.action_space, spaces.Box):
+            unscaled = self.unscale_action(actions)
+            return np.clip(unscaled, self.action_space.low, self.action_space.high).astype(self.action_space.dtype)
+        return actions.astype(self.action_space.dtype)
+
+    def predict(  # type: ignore[override]
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: np.ndarray | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """
+        Get the action for an observation dict (a single one or a batch from a VecEnv).
+
+        :param observation: observation dict
+        :param state: steps already taken in each env's episode (horizon-conditioned policies only; else passed
+            through); ``None``: the policy counts them itself (see the class docstring)
+        :param episode_start: marks envs whose episode just started (their step count restarts at 0)
+        :param deterministic: the most likely bin instead of a sample of pi (``act``'s defaults: ``exploration_alpha``
+            1, no epsilon; GCSL's exploration settings apply to its rollouts only)
+        :return: actions in the env's action space, and the next ``state``
+        """
+        self.set_training_mode(False)
+        obs_tensor, vectorized_env = self.obs_to_tensor(observation)
+        batch_size = next(iter(obs_tensor.values())).shape[0]  # type: ignore[union-attr]
+        next_state = state
+        horizons = None
+        if self.horizon_conditioned:
+            steps_taken = self._steps_taken(observation, state, episode_start, batch_size)
+            horizons = self.remaining_horizons(steps_taken)
+            next_state = steps_taken + 1
+        with th.no_grad():
+            actions = self.act(obs_tensor, horizons, deterministic).cpu().numpy()
+        actions = self.to_env_actions(actions)
+        if not vectorized_env:
+            actions = actions.squeeze(axis=0)
+        return actions, next_state
+
+
+MultiInputPolicy = GCSLPolicy
