@@ -53,8 +53,7 @@ class GreedyActionModule(nn.Module):
         n_keys = len(self.observation_keys)
         obs = dict(zip(self.observation_keys, inputs[:n_keys], strict=True))
         horizons = inputs[n_keys] if self.policy.horizon_conditioned else None
-        discretizer = self.policy.discretizer
-        actions = discretizer.labels_to_actions(discretizer.mode(self.policy(obs, horizons)))
+        actions = self.policy.head.mode(self.policy(obs, horizons))
         if self.is_box:
             actions = actions.to(self.low.dtype)
             actions = self.low + (0.5 * (actions + 1.0) * (self.high - self.low))

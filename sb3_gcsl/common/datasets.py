@@ -77,12 +77,13 @@ def prepare_episodes(
 def map_actions_to_bins(actions: np.ndarray, policy: "GCSLPolicy") -> tuple[np.ndarray, np.ndarray | None]:
     """
     Map env actions to the actions the replay buffer stores: for a ``Box``, the nearest of the policy's bins in the
-    scaled [-1, 1] space (each dimension rounded to its nearest bin); discrete actions are kept as they are.
+    scaled [-1, 1] space (each dimension rounded to its nearest bin), or with a Gaussian head (no discretizer) the
+    scaled action itself; discrete actions are kept as they are.
 
     :param actions: valid actions in the env's action space, shape ``(T, *action_shape)``
     :param policy: the GCSL policy (its action space and discretizer)
-    :return: the actions to store, shape (T, action_dim), and for a ``Box`` the Euclidean distance of each action to
-        its bin in the env's units (else None)
+    :return: the actions to store, shape (T, action_dim), and for a ``Box`` mapped to bins the Euclidean distance of
+        each action to its bin in the env's units (else None)
     """
     length = len(actions)
     if not isinstance(policy.action_space, spaces.Box):
@@ -91,6 +92,8 @@ def map_actions_to_bins(actions: np.ndarray, policy: "GCSLPolicy") -> tuple[np.n
     actions = np.clip(np.asarray(actions, dtype=np.float64).reshape(length, *low.shape), low, high)
     scaled = policy.scale_action(actions)
     discretizer = policy.discretizer
+    if discretizer is None:  # the Gaussian head imitates the continuous actions as they are
+        return scaled.reshape(length, -1).astype(np.float32), None
     bins = discretizer.labels_to_actions(discretizer.actions_to_labels(th.as_tensor(scaled.reshape(length, -1)))).numpy()
     distances = np.linalg.norm((policy.unscale_action(bins.astype(np.float64)) - actions).reshape(length, -1), axis=1)
     return bins.reshape(length, -1).astype(np.float32), distances

@@ -273,9 +273,8 @@ class GCSL(OffPolicyAlgorithm):
         :param n_envs: number of envs
         :return: the env actions and the actions to store (scaled to [-1, 1] for Box spaces)
         """
-        discretizer = self.policy.discretizer
         if self.num_timesteps < max(learning_starts, self.random_exploration_steps):
-            buffer_actions = discretizer.labels_to_actions(discretizer.sample_uniform(n_envs)).numpy()
+            buffer_actions = self.policy.head.sample_uniform(n_envs).numpy()
         else:
             # The VecEnv's batched observations already have the policy's shapes (SB3 transposes images in the env
             # wrapper), so obs_to_tensor's deep copy and checks are not needed; the policy only reads them
@@ -327,26 +326,30 @@ class GCSL(OffPolicyAlgorithm):
             stats.append(batch_stats)
         self._record_train_stats(gradient_steps, stats)
 
-    # Logged as train/<name> by _record_train_stats: the entries of the stats of each gradient step
-    _train_stat_names: ClassVar[tuple[str, ...]] = ("loss", "accuracy", "entropy")
-
     def _policy_loss(self, batch: GCSLReplayBufferSamples, weights: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         """
         GCSL's objective on a minibatch: the weighted negative log-likelihood of the taken actions given the relabeled
-        goals (and horizons), a cross-entropy over the policy's bins.
+        goals (and horizons), a cross-entropy over the policy's bins (or the Gaussian head's log-density).
 
         :param batch: relabeled tuples (s_t, a_t, g, h)
         :param weights: weight of each tuple (the buffer's, or WGCSL's)
-        :return: the loss, and its statistics (loss, accuracy of the most likely bin, entropy), detached
+        :return: the loss, and its statistics (see ``_train_stat_names``), detached
         """
-        discretizer = self.policy.discretizer
-        labels = discretizer.actions_to_labels(batch.actions)
-        logits = self.policy(batch.observations, batch.horizons)
-        loss = (weights * discretizer.negative_log_likelihood(logits, labels)).mean()
+        head = self.policy.head
+        outputs = self.policy(batch.observations, batch.horizons)
+        loss = (weights * head.negative_log_likelihood(outputs, batch.actions)).mean()
         with th.no_grad():
-            accuracy = (discretizer.mode(logits) == labels).all(dim=1).float().mean()
-            entropy = discretizer.entropy(logits).mean()
-        return loss, th.stack((loss.detach(), accuracy, entropy))
+            fit = head.fit_statistic(outputs, batch.actions)
+            entropy = head.entropy(outputs).mean()
+        return loss, th.stack((loss.detach(), fit, entropy))
+
+    def _train_stat_names(self) -> tuple[str, ...]:
+        """
+        :return: the names under which ``_record_train_stats`` logs the entries of each gradient step's statistics
+            (``train/<name>``): the loss, the head's fit (``accuracy`` of the most likely bin, or the Gaussian's
+            ``action_error``) and the entropy
+        """
+        return ("loss", self.policy.head.fit_statistic_name, "entropy")
 
     def _record_train_stats(self, gradient_steps: int, stats: list[th.Tensor]) -> None:
         """
@@ -357,7 +360,7 @@ class GCSL(OffPolicyAlgorithm):
         """
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for name, value in zip(self._train_stat_names, th.stack(stats).mean(dim=0).tolist(), strict=True):
+        for name, value in zip(self._train_stat_names(), th.stack(stats).mean(dim=0).tolist(), strict=True):
             self.logger.record(f"train/{name}", value)
 
     def learn(
@@ -488,7 +491,8 @@ class GCSL(OffPolicyAlgorithm):
             warnings.warn(
                 f"add_demonstrations mapped {mapping.n_actions} continuous actions to the nearest of the policy's "
                 f"{self.policy.discretizer.sizes} bins: distance to the bin mean {mapping.mean_distance:.4g}, max "
-                f"{mapping.max_distance:.4g} (env action units). More bins (policy_kwargs=dict(n_bins=...)) map closer.",
+                f"{mapping.max_distance:.4g} (env action units). To imitate continuous actions as they are, use "
+                "policy_kwargs=dict(action_head='gaussian') (docs/demonstrations.md); more bins (n_bins=...) map closer.",
                 stacklevel=2,
             )
         return sum(len(actions) for _, actions in episodes)

@@ -1,4 +1,4 @@
-"""Goal-conditioned policies over discretized actions."""
+"""Goal-conditioned policies over discretized (or, with ``action_head="gaussian"``, continuous) actions."""
 
 import inspect
 from collections.abc import Sequence
@@ -12,6 +12,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, Combine
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
+from sb3_gcsl.common.action_heads import ACTION_HEADS, CategoricalHead, GaussianHead
 from sb3_gcsl.common.discretization import ActionDiscretizer
 from sb3_gcsl.common.horizon import EpisodeStepCounter
 from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
@@ -23,7 +24,8 @@ HORIZON_ENCODINGS = ("scalar", "thermometer")
 class GCSLPolicy(BasePolicy):
     """
     Goal-conditioned policy pi(a | s, g [, h]): features of the observation dict (state and goal), optionally the
-    remaining horizon h, then an MLP that outputs logits over a discretized action grid (paper, Appendix A.1).
+    remaining horizon h, then an MLP that outputs logits over a discretized action grid (paper, Appendix A.1), or,
+    with ``action_head="gaussian"``, the mean of a Gaussian over continuous actions (OGBench's GCBC actor).
 
     Acting with a horizon-conditioned policy (``horizon_conditioned=True``) commands h = ``max_horizon`` - steps
     already taken in each env's episode. ``predict`` returns that step count, incremented, as its next ``state``:
@@ -38,6 +40,10 @@ class GCSLPolicy(BasePolicy):
     :param lr_schedule: learning rate schedule (only its initial value is used to build the optimizer)
     :param net_arch: hidden layer sizes (authors: [400, 300])
     :param activation_fn: activation function of the hidden layers
+    :param action_head: the action distribution (``sb3_gcsl.common.action_heads``): ``"categorical"`` over
+        discretized actions (the paper's, the default) or ``"gaussian"``, a Gaussian with a learned state-independent
+        standard deviation over ``Box`` actions, greedy action = its mean (imitates continuous actions, e.g. offline
+        data of a continuous controller, without rounding them to bins; ``n_bins`` and ``discretization`` then unused)
     :param n_bins: bins per Box action dimension: an int or one int per dimension (authors: 3)
     :param discretization: ``"joint"``, ``"factorized"`` or ``"auto"`` (see ``ActionDiscretizer``)
     :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
@@ -66,6 +72,7 @@ class GCSLPolicy(BasePolicy):
         lr_schedule: Schedule,
         net_arch: list[int] | None = None,
         activation_fn: type[nn.Module] = nn.ReLU,
+        action_head: str = "categorical",
         n_bins: int | Sequence[int] = 3,
         discretization: str = "auto",
         max_joint_actions: int = 100,
@@ -100,18 +107,27 @@ class GCSLPolicy(BasePolicy):
                 f"horizon_conditioned=True needs max_horizon, the episode length, as an int >= 1 (got {max_horizon!r}). "
                 "Use an env with a TimeLimit or pass policy_kwargs=dict(max_horizon=...)."
             )
+        if action_head not in ACTION_HEADS:
+            raise ValueError(f"action_head must be one of {ACTION_HEADS}, got {action_head!r}.")
         if horizon_encoding not in HORIZON_ENCODINGS:
             raise ValueError(f"horizon_encoding must be one of {HORIZON_ENCODINGS}, got {horizon_encoding!r}.")
         check_layer_sizes("net_arch", net_arch)
         self.net_arch = [400, 300] if net_arch is None else list(net_arch)
         self.activation_fn = activation_fn
+        self.action_head = action_head
         self.n_bins = n_bins
         self.discretization = discretization
         self.max_joint_actions = max_joint_actions
         self.horizon_conditioned = horizon_conditioned
         self.max_horizon = max_horizon
         self.horizon_encoding = horizon_encoding
-        self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
+        # The categorical head's discretizer (None for the Gaussian head): also maps demonstrations to bins
+        self.discretizer: ActionDiscretizer | None = None
+        if action_head == "gaussian":
+            self.head: CategoricalHead | GaussianHead = GaussianHead(action_space)
+        else:
+            self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
+            self.head = CategoricalHead(self.discretizer)
         # predict's own per-env step count and last goals, for loops that pass no state (horizon-conditioned only)
         self._step_counter = EpisodeStepCounter()
         self._counted_goals: np.ndarray | None = None
@@ -119,7 +135,7 @@ class GCSLPolicy(BasePolicy):
         self.features_extractor = self.make_features_extractor()
         horizon_dim = (1 if horizon_encoding == "scalar" else max_horizon) if horizon_conditioned else 0
         input_dim = self.features_extractor.features_dim + horizon_dim  # type: ignore[operator]
-        self.logits_net = nn.Sequential(*create_mlp(input_dim, self.discretizer.n_logits, self.net_arch, activation_fn))
+        self.logits_net = nn.Sequential(*create_mlp(input_dim, self.head.n_outputs, self.net_arch, activation_fn))
         optimizer_kwargs = dict(self.optimizer_kwargs)
         if "fused" not in optimizer_kwargs and "foreach" in inspect.signature(self.optimizer_class).parameters:
             # On the CPU PyTorch defaults to a Python loop over the parameters; the multi-tensor implementation gives
@@ -132,6 +148,7 @@ class GCSLPolicy(BasePolicy):
         data.update(
             net_arch=self.net_arch,
             activation_fn=self.activation_fn,
+            action_head=self.action_head,
             n_bins=self.n_bins,
             discretization=self.discretization,
             max_joint_actions=self.max_joint_actions,
@@ -150,7 +167,7 @@ class GCSLPolicy(BasePolicy):
         """
         :param obs: observation dict; ``desired_goal`` is the goal to reach
         :param horizons: remaining horizon of each sample (used only when ``horizon_conditioned``)
-        :return: action logits, shape (batch, discretizer.n_logits)
+        :return: the action head's inputs, shape (batch, head.n_outputs): logits, or the Gaussian's means
         """
         features = self.extract_features(obs, self.features_extractor)
         if self.horizon_conditioned:
@@ -188,17 +205,15 @@ class GCSLPolicy(BasePolicy):
         """
         :param obs: observation dict
         :param horizons: remaining horizons (ignored unless ``horizon_conditioned``)
-        :param deterministic: take the most likely bin instead of sampling
-        :param exploration_alpha: sample from pi_explore proportional to pi^alpha (1: pi itself; ``inf``: most likely bin)
+        :param deterministic: take the most likely action (bin, or the Gaussian's mean) instead of sampling
+        :param exploration_alpha: sample from pi_explore proportional to pi^alpha (1: pi itself; ``inf``: most likely action)
         :param exploration_epsilon: probability of a uniformly random action instead
         :return: actions in the policy's action space (scaled to [-1, 1] for Box), shape ``(batch, *action_shape)``
         """
-        logits = self(obs, horizons)
+        outputs = self(obs, horizons)
         if deterministic:
-            labels = self.discretizer.mode(logits)
-        else:
-            labels = self.discretizer.sample(logits, exploration_alpha, exploration_epsilon)
-        return self.discretizer.labels_to_actions(labels)
+            return self.head.mode(outputs)
+        return self.head.sample(outputs, exploration_alpha, exploration_epsilon)
 
     def _steps_taken(
         self, observation: dict[str, np.ndarray], state: np.ndarray | None, episode_start: np.ndarray | None, batch_size: int
@@ -261,7 +276,7 @@ class GCSLPolicy(BasePolicy):
         :param state: steps already taken in each env's episode (horizon-conditioned policies only; else passed
             through); ``None``: the policy counts them itself (see the class docstring)
         :param episode_start: marks envs whose episode just started (their step count restarts at 0)
-        :param deterministic: the most likely bin instead of a sample of pi (``act``'s defaults: ``exploration_alpha``
+        :param deterministic: the most likely action instead of a sample of pi (``act``'s defaults: ``exploration_alpha``
             1, no epsilon; GCSL's exploration settings apply to its rollouts only)
         :return: actions in the env's action space, and the next ``state``
         """

@@ -149,12 +149,9 @@ class WGCSL(GCSL):
             stats.append(th.cat((policy_stats, th.stack((value_loss.detach(), weights.mean(), threshold)))))
         self._record_train_stats(gradient_steps, stats)
 
-    _train_stat_names: ClassVar[tuple[str, ...]] = (
-        *GCSL._train_stat_names,
-        "value_loss",
-        "mean_weight",
-        "advantage_threshold",
-    )
+    def _train_stat_names(self) -> tuple[str, ...]:
+        """:return: GCSL's statistics, then V's loss, the mean WGCSL weight and the advantage threshold"""
+        return (*super()._train_stat_names(), "value_loss", "mean_weight", "advantage_threshold")
 
     def _td_targets(self, following: GCSLNextSamples) -> th.Tensor:
         """
