@@ -30,6 +30,7 @@ from sb3_gcsl.common.datasets import (
     map_actions_to_bins,
     prepare_episodes,
 )
+from sb3_gcsl.common.validation import non_negative_float, non_negative_int, positive_int
 
 if TYPE_CHECKING:
     from minari import MinariDataset
@@ -215,40 +216,71 @@ def _scripted_policy(env_id: str) -> Any:
 
 def main(argv: Sequence[str] | None = None) -> None:
     """
-    Write expert, noisy-expert and random datasets for the paper's envs: ``gcsl/<env name>/<kind>-v0``.
+    Record Minari datasets <prefix>/<env name>/<kind>-v0 of goal envs: expert and noisy-expert ones by default.
 
-    :param argv: command line arguments (default: ``sys.argv``)
+    The experts are the scripted policies of :mod:`sb3_gcsl.envs.scripted` (or a GCSL model, ``--expert``);
+    ``--kinds random`` adds (or, alone, records only) uniformly random actions. The numbers, the experts and the
+    dataset ids (none may exist yet, unless ``--overwrite`` is given) are checked before the first episode is recorded.
+
+    :param argv: command line arguments (default: ``sys.argv[1:]``)
     """
-    parser = argparse.ArgumentParser(description=main.__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m sb3_gcsl.demonstrations",
+        description=main.__doc__.strip().splitlines()[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     parser.add_argument("--env", nargs="+", default=["GoalFourRooms-v0", "GoalPusher-v0"], help="registered goal env ids")
-    parser.add_argument("--episodes", type=int, default=200, help="episodes per dataset")
-    parser.add_argument("--kinds", nargs="+", default=["expert", "noisy-expert"], choices=["expert", "noisy-expert", "random"])
-    parser.add_argument("--noise", type=float, default=0.3, help="action noise of noisy-expert (see rollout_episodes)")
-    parser.add_argument("--expert", default=None, help="a GCSL model (.zip) as the expert instead of the scripted one")
+    parser.add_argument("--episodes", type=positive_int, default=200, help="episodes per dataset")
+    parser.add_argument(
+        "--kinds",
+        nargs="+",
+        default=["expert", "noisy-expert"],
+        choices=["expert", "noisy-expert", "random"],
+        help="datasets to record per env: the expert's actions, the same with --noise, uniformly random actions",
+    )
+    parser.add_argument(
+        "--noise", type=non_negative_float, default=0.3, help="action noise of noisy-expert (see rollout_episodes)"
+    )
+    parser.add_argument("--expert", default=None, help="a GCSL model (.zip) as the expert (None: the env's scripted expert)")
     parser.add_argument("--prefix", default="gcsl", help="namespace of the dataset ids")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of the first reset, actions and noise")
     parser.add_argument("--overwrite", action="store_true", help="delete datasets of the same id first")
-    parser.add_argument("--datasets-path", default=None, help="folder of the datasets (sets MINARI_DATASETS_PATH)")
+    parser.add_argument(
+        "--datasets-path",
+        default=None,
+        help="folder of the datasets (sets MINARI_DATASETS_PATH; None: that variable, else ~/.minari/datasets)",
+    )
     args = parser.parse_args(argv)
     if args.datasets_path is not None:
         os.environ["MINARI_DATASETS_PATH"] = os.path.abspath(args.datasets_path)
     minari = import_minari()
-    for env_id in args.env:
+    env_ids, kinds = list(dict.fromkeys(args.env)), list(dict.fromkeys(args.kinds))
+    dataset_ids = {(env_id, kind): f"{args.prefix}/{env_id.split('-v')[0]}/{kind}-v0" for env_id in env_ids for kind in kinds}
+    local = minari.list_local_datasets()
+    existing = [dataset_id for dataset_id in dataset_ids.values() if dataset_id in local]
+    if existing and not args.overwrite:
+        folder = os.environ.get("MINARI_DATASETS_PATH", "~/.minari/datasets")
+        several = len(existing) > 1
+        parser.error(
+            f"dataset{'s' if several else ''} {', '.join(existing)} already exist{'' if several else 's'} in {folder}: "
+            f"pass --overwrite to replace {'them' if several else 'it'}, or record under another --prefix"
+        )
+    experts: dict[str, Any] = {}
+    if set(kinds) - {"random"}:
         if args.expert is not None:
             from sb3_gcsl.gcsl import GCSL
 
-            expert = GCSL.load(args.expert, device="cpu")
-        elif set(args.kinds) - {"random"}:
-            expert = _scripted_policy(env_id)
-        for kind in args.kinds:
-            dataset_id = f"{args.prefix}/{env_id.split('-v')[0]}/{kind}-v0"
-            if args.overwrite and dataset_id in minari.list_local_datasets():
-                minari.delete_dataset(dataset_id)
-            noise = args.noise if kind == "noisy-expert" else 0.0
-            dataset = record_dataset(
-                env_id, None if kind == "random" else expert, args.episodes, dataset_id, noise=noise, seed=args.seed
-            )
-            print(f"{dataset_id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps")
+            model = GCSL.load(args.expert, device="cpu")
+            experts = dict.fromkeys(env_ids, model)
+        else:
+            experts = {env_id: _scripted_policy(env_id) for env_id in env_ids}
+    for (env_id, kind), dataset_id in dataset_ids.items():
+        if dataset_id in existing:
+            minari.delete_dataset(dataset_id)
+        noise = args.noise if kind == "noisy-expert" else 0.0
+        policy = None if kind == "random" else experts[env_id]
+        dataset = record_dataset(env_id, policy, args.episodes, dataset_id, noise=noise, seed=args.seed)
+        print(f"{dataset_id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps")
 
 
 if __name__ == "__main__":

@@ -504,7 +504,7 @@ def test_command_writes_the_datasets(capsys, tmp_path):
         f"gcsl/GoalFourRooms/{kind}-v0" for kind in ("expert", "noisy-expert", "random")
     }
     assert "gcsl/GoalFourRooms/expert-v0: 2 episodes, 100 steps" in capsys.readouterr().out
-    with pytest.raises(ValueError, match="already exists"):
+    with pytest.raises(SystemExit):  # the dataset exists: see test_command_rerun_names_overwrite_before_recording
         main(["--env", "GoalFourRooms-v0", "--episodes", "1", "--kinds", "random"])
     main(["--env", "GoalFourRooms-v0", "--episodes", "1", "--kinds", "random", "--overwrite"])
     assert minari.load_dataset("gcsl/GoalFourRooms/random-v0").total_episodes == 1
@@ -512,6 +512,52 @@ def test_command_writes_the_datasets(capsys, tmp_path):
         main(["--env", "GoalLunarLander-v0", "--episodes", "1"])
     main(["--datasets-path", str(tmp_path / "elsewhere"), "--env", "GoalPusher-v0", "--episodes", "1", "--kinds", "expert"])
     assert (tmp_path / "elsewhere" / "gcsl" / "GoalPusher" / "expert-v0").is_dir()
+
+
+def test_command_help_describes_the_defaults(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: python -m sb3_gcsl.demonstrations") and ":param" not in out
+    description = " ".join(out.split("\n\n")[1].split())  # the paragraph after the usage lines
+    assert description == " ".join(main.__doc__.strip().splitlines()[0].split())
+    assert "expert and noisy-expert" in description and "random datasets" not in description
+    for default in ("(default: 200)", "(default: ['expert', 'noisy-expert'])", "(default: 0.3)", "(default: gcsl)"):
+        assert default in " ".join(out.split())  # argparse wraps the help lines where they fit
+
+
+def test_command_rerun_names_overwrite_before_recording(capsys, tmp_path):
+    datasets = tmp_path / "named"
+    command = ["--datasets-path", str(datasets), "--env", "GoalFourRooms-v0"]
+    main([*command, "--episodes", "1", "--kinds", "random"])
+    capsys.readouterr()
+    # random-v0 exists, expert-v0 does not: the command refuses before recording either
+    with pytest.raises(SystemExit) as exit_info:
+        main([*command, "--episodes", "1", "--kinds", "expert", "random"])
+    assert exit_info.value.code == 2
+    error = capsys.readouterr().err
+    assert "gcsl/GoalFourRooms/random-v0 already exists" in error and "--overwrite" in error
+    assert "expert-v0" not in error.split("already exists")[0]
+    assert not (datasets / "gcsl" / "GoalFourRooms" / "expert-v0").exists()
+    main([*command, "--episodes", "2", "--kinds", "random", "--overwrite"])
+    assert minari.load_dataset("gcsl/GoalFourRooms/random-v0").total_episodes == 2
+
+
+@pytest.mark.parametrize(
+    "option, value, message",
+    [
+        ("--episodes", "0", "a positive integer"),
+        ("--noise", "-0.1", "a finite number >= 0"),
+        ("--seed", "-1", "an integer >= 0"),
+    ],
+)
+def test_command_refuses_invalid_numbers(option, value, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--env", "GoalFourRooms-v0", "--kinds", "random", option, value])
+    assert exit_info.value.code == 2
+    assert f"argument {option}: must be {message}, got {value!r}" in capsys.readouterr().err
+    assert minari.list_local_datasets() == {}
 
 
 def test_fetch_reach_expert_dataset():

@@ -1,5 +1,7 @@
 """Invalid envs, hyperparameters and files fail early with a ValueError / TypeError / FileNotFoundError that says why."""
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -7,6 +9,7 @@ from gymnasium import spaces
 from stable_baselines3 import PPO, TD3
 from stable_baselines3.common.buffers import ReplayBuffer
 
+import sb3_gcsl.envs.wrappers
 from sb3_gcsl import GCSL
 from tests.goal_envs import HORIZON, PointGoalEnv, small_gcsl_kwargs
 
@@ -84,6 +87,43 @@ def test_goal_shapes_differ():
 def test_unbounded_box_actions(high):
     with pytest.raises(ValueError, match=r"has infinite bounds. Give the action space finite low/high"):
         make_gcsl(action_space=spaces.Box(-1.0, high, (2,), np.float32))
+
+
+@pytest.mark.parametrize("low, high", [(-np.inf, np.inf), (-1.0, np.array([1.0, np.inf], dtype=np.float32))])
+def test_unbounded_box_actions_advice_makes_gcsl_construct(low, high):
+    """Wrapping the env as the error message says gives a model (gymnasium's ClipAction keeps the bounds infinite)."""
+    env = gym.wrappers.TimeLimit(SpacesEnv(action_space=spaces.Box(low, high, (2,), np.float32)), HORIZON)
+    with pytest.raises(ValueError, match="infinite bounds") as error:
+        GCSL("MultiInputPolicy", env)
+    advice = re.search(r"env = (sb3_gcsl\.envs\.wrappers\.\w+\(env, [^)]*\))", str(error.value))
+    assert advice, f"the message names no wrapper call: {error.value}"
+    wrapped = eval(advice.group(1), {"sb3_gcsl": sb3_gcsl, "env": env})
+    model = GCSL("MultiInputPolicy", wrapped, seed=0, **SMALL).learn(2 * HORIZON)
+    assert np.all(np.isfinite(model.action_space.low)) and np.all(np.isfinite(model.action_space.high))
+
+
+def test_bounded_actions_declares_bounds_and_clips():
+    from sb3_gcsl.envs.wrappers import BoundedActions
+
+    class RecordingEnv(SpacesEnv):
+        def step(self, action):
+            self.last_action = action
+            return super().step(action)
+
+    inner = RecordingEnv(action_space=spaces.Box(-np.inf, np.inf, (2,), np.float32))
+    env = BoundedActions(inner, low=-0.5, high=np.array([0.5, 2.0]))
+    assert env.action_space == spaces.Box(np.float32(-0.5), np.array([0.5, 2.0], np.float32), (2,), np.float32)
+    env.reset(seed=0)
+    env.step(np.array([3.0, -3.0], dtype=np.float32))
+    assert inner.last_action.dtype == np.float32 and np.array_equal(inner.last_action, [0.5, -0.5])
+    with pytest.raises(ValueError, match=r"low and high must be finite"):
+        BoundedActions(inner, low=-1.0, high=np.inf)
+    with pytest.raises(ValueError, match=r"low must be <= high"):
+        BoundedActions(inner, low=1.0, high=-1.0)
+    with pytest.raises(ValueError, match=r"outside the env's own bounds"):
+        BoundedActions(SpacesEnv(action_space=spaces.Box(-1.0, np.inf, (2,), np.float32)), low=-2.0, high=2.0)
+    with pytest.raises(TypeError, match=r"needs a Box action space, got Discrete"):
+        BoundedActions(SpacesEnv(action_space=spaces.Discrete(5)), low=-1.0, high=1.0)
 
 
 def test_unsupported_action_space():

@@ -1,14 +1,18 @@
 """``python -m sb3_gcsl``, the README's main job, run as a user runs it: in a fresh interpreter from a temporary folder."""
 
+import functools
 import inspect
+import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
 
+import sb3_gcsl.__main__ as sb3_gcsl_main
 from sb3_gcsl import GCSL
-from sb3_gcsl.__main__ import parse_args
+from sb3_gcsl.__main__ import main, parse_args
 
 # gymnasium-robotics prints this on import (an unrelated note about its AdroitHand envs)
 ROBOTICS_IMPORT_WARNING = "AdroitHand"
@@ -49,3 +53,55 @@ def test_robotics_env_id_imports_gymnasium_robotics(tmp_path):
                       cwd=tmp_path)  # fmt: skip
     assert "env: FetchReach-v4  timesteps: 50" in result.stdout and "50/50" not in result.stdout
     assert (tmp_path / "gcsl_FetchReach-v4.zip").is_file()
+
+
+# In-process runs of main(argv): a tiny budget, no progress bar, the model saved under tmp_path
+
+
+@pytest.mark.parametrize(
+    "option, value, message",
+    [
+        ("--timesteps", "-5", "must be a positive integer"),
+        ("--timesteps", "0", "must be a positive integer"),
+        ("--timesteps", "1e4", "must be a positive integer"),
+        ("--eval-episodes", "0", "must be a positive integer"),
+        ("--random-steps", "-1", "must be an integer >= 0"),
+        ("--seed", "-1", "must be an integer >= 0"),
+    ],
+)
+def test_invalid_numbers_are_refused_before_training(option, value, message, tmp_path, monkeypatch, capsys):
+    def no_learning(*args, **kwargs):
+        raise AssertionError("main trained before refusing the arguments")
+
+    monkeypatch.setattr(GCSL, "learn", no_learning)
+    with pytest.raises(SystemExit) as exit_info:
+        main([option, value, "--save", str(tmp_path / "model"), "--no-progress-bar"])
+    assert exit_info.value.code == 2
+    error = capsys.readouterr().err
+    assert f"argument {option}: {message}, got {value!r}" in error
+    assert not (tmp_path / "model.zip").exists()
+
+
+def test_model_is_saved_before_evaluation(tmp_path, monkeypatch):
+    def failing_evaluation(*args, **kwargs):
+        raise RuntimeError("evaluation failed")
+
+    monkeypatch.setattr(sb3_gcsl_main, "evaluate_goal_policy", failing_evaluation)
+    with pytest.raises(RuntimeError, match="evaluation failed"):
+        main(["--timesteps", "50", "--eval-episodes", "1", "--save", str(tmp_path / "model"), "--no-progress-bar"])
+    assert GCSL.load(tmp_path / "model.zip").num_timesteps == 50
+
+
+def test_training_time_excludes_building_the_model(tmp_path, monkeypatch, capsys):
+    build = GCSL.__init__
+
+    @functools.wraps(build)
+    def slow_build(self, *args, **kwargs):
+        time.sleep(2.0)
+        build(self, *args, **kwargs)
+
+    monkeypatch.setattr(GCSL, "__init__", slow_build)
+    main(["--timesteps", "50", "--eval-episodes", "1", "--save", str(tmp_path / "model"), "--no-progress-bar"])
+    # building takes 2 s here; 50 steps of an untrained model (no gradient step before learning_starts) far less
+    seconds = re.search(r"timesteps: 50  training time: (\d+) s", capsys.readouterr().out)
+    assert seconds and int(seconds.group(1)) < 2

@@ -86,7 +86,9 @@ def check_action_space(action_space: spaces.Space) -> None:
         if not (np.all(np.isfinite(action_space.low)) and np.all(np.isfinite(action_space.high))):
             raise ValueError(
                 f"GCSL discretizes Box actions into bins between their bounds, but {action_space} has infinite bounds. "
-                "Give the action space finite low/high (e.g. with gymnasium.wrappers.ClipAction on a bounded Box)."
+                "Give the action space finite low/high, the range the policy may use, with the wrapper that declares "
+                "them and clips actions to them: env = sb3_gcsl.envs.wrappers.BoundedActions(env, low=-1.0, high=1.0) "
+                "(gymnasium.wrappers.ClipAction keeps infinite bounds in gymnasium 1.x, and RescaleAction refuses them)."
             )
     elif not isinstance(action_space, (spaces.Discrete, spaces.MultiDiscrete)):
         raise TypeError(

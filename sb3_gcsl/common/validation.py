@@ -1,5 +1,6 @@
 """Checks of user-given numbers, shared by every constructor, so that a bad value gets the same clear error everywhere."""
 
+import argparse
 from numbers import Real
 from typing import Any
 
@@ -46,3 +47,57 @@ def check_layer_sizes(name: str, value: Any, allow_none: bool = True) -> None:
     if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__") or not all(is_int(n) and n > 0 for n in value):
         default = " (or None for the default)" if allow_none else ""
         raise ValueError(f"{name} must be a list of positive layer sizes such as [400, 300]{default}, got {value!r}.")
+
+
+def _parse_int(text: str, low: int, requirement: str) -> int:
+    """
+    ``int(text)`` for a command line option, or an ``argparse.ArgumentTypeError`` (argparse names the option).
+
+    :param text: the option's value as typed
+    :param low: smallest valid value
+    :param requirement: what a valid value is, for the message
+    :return: the integer
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or value < low:
+        raise argparse.ArgumentTypeError(f"must be {requirement}, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """
+    ``argparse`` type of an option that counts something that must happen at least once (steps, episodes).
+
+    :param text: the option's value as typed
+    :return: the integer, at least 1
+    """
+    return _parse_int(text, 1, "a positive integer")
+
+
+def non_negative_int(text: str) -> int:
+    """
+    ``argparse`` type of an integer option that may be 0 (a number of random steps, a seed).
+
+    :param text: the option's value as typed
+    :return: the integer, at least 0
+    """
+    return _parse_int(text, 0, "an integer >= 0")
+
+
+def non_negative_float(text: str) -> float:
+    """
+    ``argparse`` type of a finite real option that may be 0 (a noise level).
+
+    :param text: the option's value as typed
+    :return: the number, finite and at least 0
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        value = None
+    if value is None or not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
+    return value

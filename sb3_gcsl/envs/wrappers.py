@@ -1,4 +1,7 @@
-"""Wrappers that make third-party goal envs report what SB3 and sb3_gcsl's evaluation read from ``info``."""
+"""
+Wrappers that make third-party goal envs report what SB3 and sb3_gcsl's evaluation read from ``info``, and one that
+gives an unbounded ``Box`` action space the finite bounds GCSL needs (:class:`BoundedActions`).
+"""
 
 import sys
 from typing import Any, SupportsFloat
@@ -66,6 +69,56 @@ class IndicatorReward(gym.Wrapper):
                 f"{sorted(info)}); for envs that report info['success'], wrap them in IsSuccessWrapper first"
             )
         return obs, float(bool(info["is_success"])), terminated, truncated, info
+
+
+class BoundedActions(gym.ActionWrapper):
+    """
+    Declares finite bounds on a ``Box`` action space and clips every action to them before the env sees it.
+
+    GCSL discretizes each action dimension into bins between the bounds of the action space, so it refuses a ``Box``
+    with an infinite bound. ``gymnasium.wrappers.ClipAction`` does not help there (in gymnasium 1.x it declares the
+    space unbounded, ``Box(-inf, inf)``), and ``gymnasium.wrappers.RescaleAction`` refuses infinite bounds; this
+    wrapper gives the action space the range the policy may use, e.g. ``BoundedActions(env, low=-1.0, high=1.0)``.
+    In an rl_zoo3 file: ``env_wrapper: {sb3_gcsl.envs.wrappers.BoundedActions: {low: -1.0, high: 1.0}}``.
+
+    :param env: an env with a floating-point ``Box`` action space (with some or all bounds infinite)
+    :param low: the new lower bound, a number or an array of the action space's shape; finite, and not below a
+        finite lower bound of the env's own space
+    :param high: the new upper bound, likewise; finite, at least ``low``, and not above a finite upper bound of the
+        env's own space
+    """
+
+    def __init__(self, env: gym.Env, low: float | np.ndarray, high: float | np.ndarray) -> None:
+        super().__init__(env)
+        space = env.action_space
+        if not isinstance(space, gym.spaces.Box) or not np.issubdtype(space.dtype, np.floating):
+            got = type(space).__name__ if not isinstance(space, gym.spaces.Box) else f"a Box of dtype {space.dtype}"
+            raise TypeError(f"BoundedActions needs a Box action space, got {got}: it only bounds floating-point Box actions.")
+        try:
+            new_low = np.broadcast_to(np.asarray(low, dtype=space.dtype), space.shape).copy()
+            new_high = np.broadcast_to(np.asarray(high, dtype=space.dtype), space.shape).copy()
+        except ValueError as error:
+            raise ValueError(
+                f"BoundedActions: low and high must be numbers or arrays of the action space's shape {space.shape}, "
+                f"got low={low!r}, high={high!r}."
+            ) from error
+        if not (np.all(np.isfinite(new_low)) and np.all(np.isfinite(new_high))):
+            raise ValueError(f"BoundedActions: low and high must be finite, got low={low!r}, high={high!r}.")
+        if np.any(new_low > new_high):
+            raise ValueError(f"BoundedActions: low must be <= high in every dimension, got low={low!r}, high={high!r}.")
+        if np.any(new_low < space.low) or np.any(new_high > space.high):
+            raise ValueError(
+                f"BoundedActions: the bounds low={low!r}, high={high!r} reach outside the env's own bounds "
+                f"(low={space.low}, high={space.high}); keep them within those, so that every action stays valid."
+            )
+        self.action_space = gym.spaces.Box(new_low, new_high, space.shape, space.dtype)
+
+    def action(self, action: np.ndarray) -> np.ndarray:
+        """
+        :param action: an action of the declared space (the policy's)
+        :return: the action clipped to the declared bounds, in the action space's dtype
+        """
+        return np.clip(np.asarray(action), self.action_space.low, self.action_space.high).astype(self.action_space.dtype)
 
 
 def reports_success_without_is_success(env: gym.Env) -> bool:

@@ -1,0 +1,86 @@
+"""
+Facts the docs state about files of the repository agree with those files. Quick: it reads text, runs nothing.
+
+docs/zoo.md's "Budgets" paragraph gives each zoo env's ``n_timesteps`` in the hyperparameter files it describes:
+``ENV_ID BUDGET``, or ``BUDGET steps for ENV_ID, ENV_ID and ENV_ID`` / ``BUDGET for ENV_ID``, with a file whose entry
+differs named in the parenthesis after the env's budget: ``ENV_ID BUDGET (`trpo.yml`: BUDGET; ...)``.
+"""
+
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+ZOO_DOC = ROOT / "docs" / "zoo.md"
+# The files docs/zoo.md's "Hyperparameter files" table describes
+ZOO_FILES = ("gcsl.yml", "td3.yml", "td3_sb3her.yml", "trpo.yml")
+
+BUDGET = r"\d+(?:\.\d+)?e\d+"
+ENV_ID = r"[A-Za-z][\w]*-v\d+"
+
+
+def budgets_paragraph() -> str:
+    """:return: the paragraph of docs/zoo.md that starts with ``Budgets``, on one line"""
+    paragraphs = [" ".join(block.split()) for block in ZOO_DOC.read_text().split("\n\n")]
+    matching = [paragraph for paragraph in paragraphs if paragraph.startswith("Budgets")]
+    assert len(matching) == 1, "docs/zoo.md should have one paragraph that starts with 'Budgets'"
+    return matching[0]
+
+
+def documented_budgets() -> dict[str, dict[str, float]]:
+    """
+    :return: for each env id the paragraph names, its budget in each file of ``ZOO_FILES`` (the stated budget, or a
+        file's own where the paragraph names that file)
+    """
+    text = budgets_paragraph()
+    budgets: dict[str, dict[str, float]] = {}
+    for group in re.finditer(rf"({BUDGET})(?: steps)? for ({ENV_ID}(?:(?:, | and ){ENV_ID})*)", text):
+        for env_id in re.findall(ENV_ID, group.group(2)):
+            budgets[env_id] = dict.fromkeys(ZOO_FILES, float(group.group(1)))
+    for single in re.finditer(rf"({ENV_ID}) ({BUDGET})(?: \(([^)]*)\))?", text):
+        env_id, budget, remark = single.groups()
+        budgets[env_id] = dict.fromkeys(ZOO_FILES, float(budget))
+        for name, own_budget in re.findall(rf"`(\w+\.yml)`: ({BUDGET})", remark or ""):
+            budgets[env_id][name] = float(own_budget)
+    return budgets
+
+
+def file_budgets() -> dict[str, dict[str, float]]:
+    """:return: for each env id with an entry in one of ``ZOO_FILES``, the ``n_timesteps`` of each file's entry"""
+    budgets: dict[str, dict[str, float]] = {}
+    for name in ZOO_FILES:
+        for env_id, entry in yaml.safe_load((ROOT / "zoo_hyperparams" / name).read_text()).items():
+            budgets.setdefault(env_id, {})[name] = float(entry["n_timesteps"])
+    return budgets
+
+
+def test_zoo_doc_fetch_reach_budget_matches_gcsl_yml():
+    # The defect this file was written for: the doc said 5e4 for FetchReach-v4, gcsl.yml says 2e4
+    assert documented_budgets()["FetchReach-v4"]["gcsl.yml"] == file_budgets()["FetchReach-v4"]["gcsl.yml"] == 2e4
+
+
+@pytest.mark.parametrize("env_id", sorted(file_budgets()))
+def test_zoo_doc_budgets_match_the_hyperparameter_files(env_id):
+    documented = documented_budgets()
+    assert env_id in documented, f"docs/zoo.md's Budgets paragraph does not give {env_id}'s n_timesteps"
+    for name, n_timesteps in file_budgets()[env_id].items():
+        assert documented[env_id][name] == n_timesteps, (
+            f"docs/zoo.md gives {env_id} {documented[env_id][name]:g} steps for {name}, whose n_timesteps is {n_timesteps:g}"
+        )
+
+
+def test_zoo_doc_says_how_to_enjoy_without_a_display():
+    """
+    ``rl_zoo3.enjoy`` renders unless given ``--no-render``; on a machine without a display that fails in MuJoCo's GL.
+    Checked by hand (rl_zoo3 2.9.2, gymnasium 1.4.0, pygame-ce 2.5.8, MuJoCo 3.3.7): no variable set, a
+    ``RuntimeError`` naming ``MUJOCO_GL`` at the first reset; ``MUJOCO_GL=egl`` alone, the episodes run and an
+    ``EGLError`` ends the run at close; ``MUJOCO_GL=egl SDL_VIDEODRIVER=dummy``, exit status 0.
+    """
+    text = ZOO_DOC.read_text()
+    enjoy = text.index("python -m rl_zoo3.enjoy")
+    section = text[enjoy : text.index("\n## ", enjoy)]
+    paragraph = " ".join(section.split())
+    for advice in ("without a display", "`--no-render`", "`MUJOCO_GL=egl`", "`SDL_VIDEODRIVER=dummy`"):
+        assert advice in paragraph, f"docs/zoo.md does not say {advice!r} where it shows rl_zoo3.enjoy"
