@@ -1,0 +1,124 @@
+"""
+Plot the OGBench benchmark (``benchmarks/ogbench_offline.py``): one panel per dataset, OGBench's overall success
+rate (%) against gradient steps, a line per variant (mean over seeds, standard deviation shaded), and OGBench's
+published GCBC number (after 1M gradient steps) as a dashed line. Prints a Markdown table: a row per dataset, a column
+per variant with the overall success at the variant's last step, mean +- std (seeds), and the published GCBC column::
+
+    python benchmarks/plot_ogbench.py [--csv benchmarks/results/ogbench.csv] [--output docs/figures/ogbench.png] \\
+        [--batch-size 256]
+
+The CSV may hold runs of several batch sizes and dataset sizes: the plot shows one batch size (``--batch-size``,
+default the largest in the CSV) and, per dataset, the runs on its largest number of episodes.
+"""
+
+import argparse
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+from common import REPO, RESULTS_DIR, mean_std, print_table, save_figure, seed_count
+from ogbench_offline import DATASETS, PUBLISHED_GCBC, PUBLISHED_SOURCE, VARIANTS
+
+PUBLISHED_LABEL = "OGBench GCBC (%)"
+
+
+def select(results: pd.DataFrame, batch_size: int | None = None) -> pd.DataFrame:
+    """
+    :param results: the rows of ``ogbench.csv``
+    :param batch_size: the runs' batch size (None: the largest in ``results``)
+    :return: the rows of that batch size and, per dataset, of its largest ``dataset_episodes``, ordered as
+        ``ogbench_offline``'s datasets and variants (others after them)
+    """
+    results = results[results["batch_size"] == (results["batch_size"].max() if batch_size is None else batch_size)]
+    largest = results.groupby("dataset")["dataset_episodes"].transform("max")
+    results = results[results["dataset_episodes"] == largest]
+    dataset_order = results["dataset"].map({name: index for index, name in enumerate(DATASETS)}).fillna(len(DATASETS))
+    variant_order = results["variant"].map({name: index for index, name in enumerate(VARIANTS)}).fillna(len(VARIANTS))
+    results = results.assign(dataset_order=dataset_order, variant_order=variant_order)
+    columns = ["dataset_order", "dataset", "variant_order", "variant", "seed", "gradient_steps"]
+    return results.sort_values(columns).drop(columns=["dataset_order", "variant_order"])
+
+
+def plot(results: pd.DataFrame, path: Path) -> None:
+    """
+    :param results: the selected rows (:func:`select`)
+    :param path: the PNG file
+    """
+    datasets = list(dict.fromkeys(results["dataset"]))
+    fig, axes = plt.subplots(1, len(datasets), figsize=(4.4 * len(datasets), 3.6), squeeze=False)
+    colors = {variant: f"C{index}" for index, variant in enumerate(dict.fromkeys([*VARIANTS, *results["variant"]]))}
+    for ax, dataset in zip(axes[0], datasets, strict=True):
+        rows = results[results["dataset"] == dataset]
+        for variant in dict.fromkeys(rows["variant"]):
+            runs = rows[rows["variant"] == variant]
+            success = (100 * runs["overall"]).groupby(runs["gradient_steps"])
+            mean, std = success.mean(), success.std(ddof=0)  # the table's standard deviation (common.mean_std)
+            ax.plot(mean.index, mean, marker=".", color=colors[variant], label=f"{variant} ({seed_count(runs)})")
+            ax.fill_between(mean.index, mean - std, mean + std, color=colors[variant], alpha=0.2)
+        if dataset in PUBLISHED_GCBC:
+            ax.axhline(PUBLISHED_GCBC[dataset][0], color="black", linestyle="--", linewidth=1, label="OGBench GCBC (1M steps)")
+        regenerated = " (regenerated)" if rows["regenerated"].astype(str).eq("True").any() else ""
+        ax.set_title(f"{dataset}\n{rows['dataset_episodes'].iloc[0]} episodes{regenerated}", fontsize=9)
+        ax.set_xlabel("gradient steps")
+        ax.set_ylabel("overall success (%)")
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    batch_size = results["batch_size"].iloc[0]
+    fig.suptitle(f"Offline GCSL variants on OGBench (OGBench's protocol, batch {batch_size})", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
+    """
+    :param results: the selected rows (:func:`select`)
+    :return: per dataset, each variant's overall success (%) at its last step, mean +- std over seeds (number of
+        seeds; the step where it is not the dataset's last one), and OGBench's GCBC
+    """
+    rows = []
+    for dataset in dict.fromkeys(results["dataset"]):
+        runs = results[results["dataset"] == dataset]
+        last_step = runs["gradient_steps"].max()
+        row = {"dataset": dataset, "steps": f"{last_step:,}"}
+        for variant in dict.fromkeys(results["variant"]):
+            variant_runs = runs[runs["variant"] == variant]
+            if variant_runs.empty:
+                row[variant] = "-"
+                continue
+            step = variant_runs["gradient_steps"].max()
+            values = 100 * variant_runs.loc[variant_runs["gradient_steps"] == step, "overall"]
+            row[variant] = f"{mean_std(values, 1)} ({len(values)})" + ("" if step == last_step else f" at {step:,}")
+        published = PUBLISHED_GCBC.get(dataset)
+        row[PUBLISHED_LABEL] = f"{published[0]:.0f} ± {published[1]:.0f}" if published else "-"
+        rows.append(row)
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """
+    Plot ``ogbench.csv`` and print its table.
+
+    :param argv: the arguments (None: the command line's)
+    """
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "ogbench.csv")
+    parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "ogbench.png")
+    parser.add_argument("--batch-size", type=int, help="the runs' batch size (default: the largest in the CSV)")
+    args = parser.parse_args(argv)
+    results = select(pd.read_csv(args.csv), args.batch_size)
+    if results.empty:
+        parser.error(f"{args.csv} has no runs with batch size {args.batch_size}")
+    plot(results, args.output)
+    rows = table_rows(results)
+    print_table(rows, list(rows[0]))
+    print(f"{PUBLISHED_LABEL}: {PUBLISHED_SOURCE}")
+    print(f"Wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()
