@@ -145,6 +145,36 @@ def write_csv(
     return path
 
 
+def merge_csv_rows(
+    rows: Sequence[dict[str, Any]],
+    path: Path,
+    read: Callable[[Path], list[dict[str, Any]]],
+    key: Callable[[dict[str, Any]], Any],
+    order: Callable[[dict[str, Any]], Any],
+    columns: Sequence[str],
+) -> int:
+    """
+    Add the rows that the CSV file ``path`` does not have yet (by ``key``; the file's own rows stay as they are). The
+    file is rewritten sorted by ``order``, under a temporary name renamed over it, so a reader never sees half of it.
+
+    :param rows: new rows
+    :param path: the CSV file (created if missing)
+    :param read: reads the file's rows (an empty list for a missing file)
+    :param key: a row's identity
+    :param order: sort key of the rows
+    :param columns: the file's columns
+    :return: the number of rows added
+    """
+    existing = read(path)
+    keys = {key(row) for row in existing}
+    added = [row for row in rows if key(row) not in keys]
+    if added or not path.is_file():
+        tmp = path.with_name(f".{path.name}.tmp")
+        write_csv(sorted([*existing, *added], key=order), tmp, columns)
+        os.replace(tmp, path)
+    return len(added)
+
+
 def finished_runs(path: Path | str, key_columns: Sequence[str]) -> set[tuple[Any, ...]]:
     """
     The runs a results CSV already holds, for scripts that append each finished run's rows and skip those runs when

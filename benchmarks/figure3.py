@@ -61,7 +61,6 @@ same way when ``--envs`` names them (the zoo then also imports ``gymnasium_robot
 import argparse
 import csv
 import fcntl
-import os
 import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -76,10 +75,10 @@ from common import (
     describe_machine,
     evaluate_checkpoint,
     load_hyperparams,
+    merge_csv_rows,
     read_json,
     run_zoo,
     warmup_overrides,
-    write_csv,
     write_json,
     zoo_train_command,
 )
@@ -351,14 +350,7 @@ def merge_summary(rows: list[dict[str, Any]], path: Path) -> int:
     :param path: the CSV file (created if missing)
     :return: the number of rows added
     """
-    existing = read_summary(path)
-    keys = {_row_key(row) for row in existing}
-    added = [row for row in rows if _row_key(row) not in keys]
-    if added or not path.is_file():
-        tmp = path.with_name(f".{path.name}.tmp")
-        write_csv(sorted([*existing, *added], key=_row_order), tmp, SUMMARY_COLUMNS)
-        os.replace(tmp, path)
-    return len(added)
+    return merge_csv_rows(rows, path, read_summary, _row_key, _row_order, SUMMARY_COLUMNS)
 
 
 def run_locally(runs: list[Run], args: argparse.Namespace, log_folder: Path) -> Iterator[tuple[Run, list[dict]]]:

@@ -86,10 +86,10 @@ from common import (
     RESULTS_DIR,
     describe_machine,
     mean_std,
+    merge_csv_rows,
     print_table,
     read_json,
     run_as_completed,
-    write_csv,
     write_json,
 )
 
@@ -228,14 +228,7 @@ def merge_rows(rows: Sequence[dict[str, Any]], path: Path) -> int:
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path.with_name(f".{path.name}.lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        existing = read_rows(path)
-        keys = {row_key(row) for row in existing}
-        added = [row for row in rows if row_key(row) not in keys]
-        if added or not path.is_file():
-            tmp = path.with_name(f".{path.name}.tmp")
-            write_csv(sorted([*existing, *added], key=_row_order), tmp, COLUMNS)
-            os.replace(tmp, path)
-    return len(added)
+        return merge_csv_rows(rows, path, read_rows, row_key, _row_order, COLUMNS)
 
 
 def done_steps(rows: Iterable[dict[str, str]], run: Run) -> set[int]:
