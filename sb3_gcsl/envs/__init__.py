@@ -14,7 +14,9 @@ Use them from the command line with ``--gym-packages sb3_gcsl.envs`` (rl_zoo3) o
 
 from gymnasium.envs.registration import register
 
-GOAL_ENV_HORIZON = 50
+from sb3_gcsl.common.horizon import DEFAULT_HORIZON
+
+GOAL_ENV_HORIZON = DEFAULT_HORIZON  # the paper's T
 
 register(id="GoalFourRooms-v0", entry_point="sb3_gcsl.envs.four_rooms:GoalFourRoomsEnv", max_episode_steps=GOAL_ENV_HORIZON)
 register(id="GoalPusher-v0", entry_point="sb3_gcsl.envs.pusher:GoalPusherEnv", max_episode_steps=GOAL_ENV_HORIZON)

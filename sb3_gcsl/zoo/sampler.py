@@ -10,11 +10,13 @@ from typing import Any
 
 import optuna
 
+from sb3_gcsl.common.horizon import DEFAULT_HORIZON
+
 # Policy sizes; "paper" is the authors' MLP (paper Appendix A.1, [400, 300] ReLU).
 NET_ARCHS = {"small": [64, 64], "medium": [256, 256], "paper": [400, 300], "big": [512, 512, 512]}
 # Environment steps per training block of the sampled trials: the horizon of every paper task (one block per
 # episode there). A block of steps, unlike an episode, lets ``gradient_steps`` express a ratio to env steps.
-TRAIN_BLOCK_STEPS = 50
+TRAIN_BLOCK_STEPS = DEFAULT_HORIZON
 
 
 def sample_gcsl_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
