@@ -231,3 +231,16 @@ def test_load_replay_buffer_of_wrong_file(files, name, error, message):
     model = GCSL("MultiInputPolicy", "PointGoalDiscrete-v0")
     with pytest.raises(error, match=message):
         model.load_replay_buffer(files.get(name, files["notes.txt"].with_name(name)))
+
+
+@pytest.mark.parametrize("total_timesteps, error", [(-5, ValueError), (0, ValueError), (2.5, TypeError)])
+def test_learn_refuses_a_budget_that_is_not_a_positive_int(total_timesteps, error):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(net_arch=[16]), seed=0)
+    with pytest.raises(error, match="total_timesteps must be"):
+        model.learn(total_timesteps)
+    assert model.num_timesteps == 0
+
+
+def test_mlp_policy_on_a_goal_env_names_multi_input_policy():
+    with pytest.raises(ValueError, match='use GCSL\\("MultiInputPolicy", env\\)'):
+        GCSL("MlpPolicy", "PointGoal-v0")

@@ -5,6 +5,7 @@ import pickle
 import time
 import warnings
 import zipfile
+from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -23,6 +24,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_gcsl.buffers import GCSLReplayBuffer, GCSLReplayBufferSamples
 from sb3_gcsl.common.datasets import BIN_MATCH_TOLERANCE, prepare_episodes
 from sb3_gcsl.common.horizon import DEFAULT_HORIZON, EpisodeStepCounter, time_limit
+from sb3_gcsl.common.save_util import atomic_destination
 from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
 from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
 from sb3_gcsl.common.validation import check_int, is_int, is_real
@@ -123,6 +125,12 @@ class GCSL(OffPolicyAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
+        if isinstance(policy, str) and policy not in self.policy_aliases:
+            raise ValueError(
+                f"{type(self).__name__} has no policy {policy!r}: goal envs have Dict observations (observation, "
+                f'achieved_goal, desired_goal), so use {type(self).__name__}("MultiInputPolicy", env), or pass a '
+                "GCSLPolicy subclass."
+            )
         _check_hyperparameters(
             learning_rate, buffer_size, learning_starts, batch_size, gradient_steps, random_exploration_steps,
             exploration_alpha, exploration_epsilon, replay_buffer_class,
@@ -372,6 +380,8 @@ class GCSL(OffPolicyAlgorithm):
         reset_num_timesteps: bool = True,
         progress_bar: bool = False,
     ) -> SelfGCSL:
+        # SB3 returns at once for a budget below 1 and accepts floats: say so instead
+        check_int("total_timesteps", total_timesteps, low=1)
         return super().learn(
             total_timesteps=total_timesteps,
             callback=callback,
@@ -428,6 +438,32 @@ class GCSL(OffPolicyAlgorithm):
                 "builds a new replay buffer (the default train_freq=None then trains every episode length of steps)."
             )
         super().set_env(env, force_reset)
+
+    def save(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        exclude: Iterable[str] | None = None,
+        include: Iterable[str] | None = None,
+    ) -> None:
+        """
+        Save the model as SB3's ``save`` does, into a temporary file beside ``path`` that then replaces it at once: an
+        interrupted save never destroys the model saved there before.
+
+        :param path: path (``.zip`` is added when it has no suffix) or file-like object to save to
+        :param exclude: names of attributes not to save, besides the defaults
+        :param include: names of attributes to save that would be excluded
+        """
+        with atomic_destination(path, "zip") as destination:
+            super().save(destination, exclude, include)
+
+    def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
+        """
+        Save the replay buffer as a pickle file, as SB3 does, replacing ``path`` at once (see ``save``).
+
+        :param path: path (``.pkl`` is added when it has no suffix) or file-like object to save to
+        """
+        with atomic_destination(path, "pkl") as destination:
+            super().save_replay_buffer(destination)
 
     def load_replay_buffer(
         self,
