@@ -243,7 +243,8 @@ def train_resumably(
             model.set_random_seed(seed + model.num_timesteps)
             print(f"Resuming from step {model.num_timesteps} ({state_dir / state['model']})", flush=True)
         callbacks = [EvalCheckpoints(state_dir, eval_freq, budget, elapsed), ResumePoints(state_dir, eval_freq, elapsed)]
-        model.learn(budget - model.num_timesteps, callback=callbacks, reset_num_timesteps=model.num_timesteps == 0)
+        if model.num_timesteps < budget:  # a run stopped after its last resume point has nothing left to learn
+            model.learn(budget - model.num_timesteps, callback=callbacks, reset_num_timesteps=model.num_timesteps == 0)
         if not checkpoint_path(state_dir, model.num_timesteps).is_file():  # a budget that is not a multiple of eval_freq
             callbacks[0].next_save = model.num_timesteps
             callbacks[0].on_step()
