@@ -54,6 +54,7 @@ NOT_RUN = {
 SMALL_BUDGET = {
     # before "python -m sb3_gcsl", its prefix (the first matching program wins)
     "python -m sb3_gcsl.demonstrations": ["--episodes", "2"],
+    "python -m sb3_gcsl.envs.ogbench generate": ["--episodes", "2", "--steps", "100"],
     "python -m sb3_gcsl": ["--timesteps", "300", "--eval-episodes", "2"],
     "python -m rl_zoo3.train": ["-n", "200", "--eval-freq", "-1", "--num-threads", "1"],
     "python -m rl_zoo3.enjoy": ["-n", "100", "--num-threads", "1"],
