@@ -84,3 +84,12 @@ def test_zoo_doc_says_how_to_enjoy_without_a_display():
     paragraph = " ".join(section.split())
     for advice in ("without a display", "`--no-render`", "`MUJOCO_GL=egl`", "`SDL_VIDEODRIVER=dummy`"):
         assert advice in paragraph, f"docs/zoo.md does not say {advice!r} where it shows rl_zoo3.enjoy"
+
+
+def test_wgcsl_yml_has_the_policy_of_gcsl_yml_paper_entries():
+    # docs/wgcsl.md: wgcsl.yml gives GCSL's paper settings, the time-invariant policy its quoted runs were measured with
+    assert "paper settings (the time-invariant policy" in (ROOT / "docs" / "wgcsl.md").read_text()
+    gcsl = yaml.safe_load((ROOT / "zoo_hyperparams" / "gcsl.yml").read_text())
+    wgcsl = yaml.safe_load((ROOT / "zoo_hyperparams" / "wgcsl.yml").read_text())
+    for env_id in wgcsl:
+        assert wgcsl[env_id]["policy_kwargs"] == gcsl["GoalFourRooms-v0"]["policy_kwargs"], env_id

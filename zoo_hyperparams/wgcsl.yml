@@ -4,8 +4,8 @@
 #
 # GCSL's paper settings (gcsl.yml) plus WGCSL's weights with the defaults of the WGCSL authors' code: gamma = 1 - 1/T
 # (0.98 for these 50-step episodes), the discounted relabeling weight gamma^h, clip(exp(A), 0, 10), the best-advantage
-# filter (percentile step 0.15 up to 80, weight 0.05 below it). The policy's horizon input is the library default
-# (time-varying where the env has a time limit). Measured against GCSL with the time-invariant policy, seed 0
+# filter (percentile step 0.15 up to 80, weight 0.05 below it). The policy is the paper's time-invariant one, as in
+# gcsl.yml's paper entries and in the runs quoted here. Measured against GCSL with the time-invariant policy, seed 0
 # (docs/RESULTS.md, "WGCSL's weights against plain GCSL"): better on FetchReach-v4 (1.00 against 0.58 at 2e4 steps) and
 # GoalFourRooms-v0 (0.76 against 0.66 at 4e4), worse on GoalPusher-v0 (0.30 against 0.66) and
 # GoalLunarLanderContinuous-v0 (0.06 against 0.48), so it is an option, not a default.
@@ -19,7 +19,7 @@ GoalFourRooms-v0: &wgcsl-paper
   learning_starts: 1000
   random_exploration_steps: 10000
   gradient_steps: -1
-  policy_kwargs: "dict(net_arch=[400, 300], n_bins=3)"
+  policy_kwargs: "dict(net_arch=[400, 300], n_bins=3, horizon_conditioned=False)"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
 FetchReach-v4:
