@@ -6,6 +6,7 @@ docs/zoo.md's "Budgets" paragraph gives each zoo env's ``n_timesteps`` in the hy
 differs named in the parenthesis after the env's budget: ``ENV_ID BUDGET (`trpo.yml`: BUDGET; ...)``.
 """
 
+import ast
 import re
 from pathlib import Path
 
@@ -93,3 +94,18 @@ def test_wgcsl_yml_has_the_policy_of_gcsl_yml_paper_entries():
     wgcsl = yaml.safe_load((ROOT / "zoo_hyperparams" / "wgcsl.yml").read_text())
     for env_id in wgcsl:
         assert wgcsl[env_id]["policy_kwargs"] == gcsl["GoalFourRooms-v0"]["policy_kwargs"], env_id
+
+
+def test_images_training_snippet_fits_a_cpu_in_about_a_minute():
+    # docs/images.md's training snippet: 100 gradient steps at batch 64 took 39 s on the 2-core machine; the paper's
+    # batch 256 is about 4x dearer per step (docs/images.md's table), so the budget is counted in batch-64 steps
+    text = (ROOT / "docs" / "images.md").read_text()
+    snippet = text.split("## Training", 1)[1].split("```python", 1)[1].split("```", 1)[0]
+    calls = {node.func.id if isinstance(node.func, ast.Name) else node.func.attr: node for node in ast.walk(ast.parse(snippet))
+             if isinstance(node, ast.Call) and isinstance(node.func, (ast.Name, ast.Attribute))}  # fmt: skip
+    settings = {keyword.arg: ast.literal_eval(keyword.value) for keyword in calls["GCSL"].keywords}
+    budget = ast.literal_eval(calls["learn"].args[0])
+    gradient_steps = budget - settings.get("learning_starts", 1_000)
+    assert gradient_steps * settings.get("batch_size", 256) / 64 <= 200
+    after = text.split("## Training", 1)[1].split("```python", 1)[1].split("```", 1)[1]
+    assert after.lstrip().startswith("This snippet took")  # its time on a CPU, right after it
