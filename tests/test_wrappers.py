@@ -41,7 +41,7 @@ class ZeroPolicy:
 
 
 def test_plain_point_maze_needs_the_wrapper_for_success_rates():
-    # What the README says: plain gym.make("PointMaze_UMaze-v3") trains, but reports info["success"] only, so SB3
+    # What docs/usage.md says: plain gym.make("PointMaze_UMaze-v3") trains, but reports info["success"] only, so SB3
     # logs no rollout/success_rate and evaluate_goal_policy refuses it; make_goal_env (IsSuccessWrapper) adds is_success
     from sb3_gcsl import GCSL
     from sb3_gcsl.common.evaluation import evaluate_goal_policy
