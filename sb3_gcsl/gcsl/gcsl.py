@@ -315,8 +315,8 @@ class GCSL(OffPolicyAlgorithm):
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         """
-        Maximise the likelihood of the taken actions given the relabeled goals: one Adam step on the weighted
-        cross-entropy per minibatch.
+        Maximise the likelihood of the taken actions given the relabeled goals: one Adam step on the weighted negative
+        log-likelihood (``_policy_loss``) per minibatch.
 
         :param gradient_steps: number of gradient steps
         :param batch_size: minibatch size
