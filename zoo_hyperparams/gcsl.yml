@@ -50,8 +50,8 @@ FetchPush-v4:
 # budget in steps; 600-step episodes in the medium maze. PointMaze reports info["success"]; the wrapper copies it to
 # info["is_success"] for SB3's success rates, but rl_zoo3 puts the Monitor under env_wrapper, so monitor.csv logs
 # the env's own "success".
-# Measured: seed 0 at 1e5 steps 0.48 success, final distance 0.62 (benchmarks/figure3.py --timesteps 100000 --algos gcsl
-# --envs PointMaze_UMaze-v3 --log-folder logs/robotics --output benchmarks/results/robotics.csv); 3e5 has not been run.
+# Measured: seed 0 at 1e5 steps 0.48 success, final distance 0.62 (benchmarks/figure3.py --seeds 1 --timesteps 100000
+# --algos gcsl --envs PointMaze_UMaze-v3 --log-folder logs/robotics --output benchmarks/results/robotics.csv); 3e5 not run.
 PointMaze_UMaze-v3: &gcsl-point-maze
   <<: *gcsl-defaults
   n_timesteps: !!float 3e5
