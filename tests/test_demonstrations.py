@@ -467,7 +467,7 @@ def test_offline_env_only_model_and_horizon():
     # a real env continues online
     model.set_env(gym.make("GoalFourRooms-v0"))
     model.learn(60)
-    assert model.num_timesteps == 100  # whole episodes
+    assert model.num_timesteps == 60  # the budget: the cut second episode goes on at the next learn
 
 
 # --- Recording ---

@@ -136,3 +136,14 @@ def test_point_maze_with_defaults():
     env = gym.make("PointMaze_UMaze-v3")
     model = GCSL("MultiInputPolicy", env, seed=0, learning_starts=300, batch_size=64).learn(600)
     assert model._n_updates == 300
+
+
+@pytest.mark.parametrize("n_envs", [1, 2])
+def test_learn_stops_at_the_budget(n_envs):
+    # 20-step episodes: an episodic train_freq would run to 40 steps for learn(30)
+    env = make_vec_env("PointGoal-v0", n_envs=n_envs, seed=0)
+    model = GCSL("MultiInputPolicy", env, policy_kwargs=dict(net_arch=[16]), learning_starts=10, seed=0)
+    model.learn(30)
+    assert model.num_timesteps == 30
+    model.learn(25, reset_num_timesteps=False)
+    assert model.num_timesteps == 56 if n_envs == 2 else 55  # n_envs steps at a time

@@ -12,12 +12,19 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.callbacks import CallbackList, ProgressBarCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ProgressBarCallback
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFreq, TrainFrequencyUnit
+from stable_baselines3.common.type_aliases import (
+    GymEnv,
+    MaybeCallback,
+    RolloutReturn,
+    Schedule,
+    TrainFreq,
+    TrainFrequencyUnit,
+)
 from stable_baselines3.common.utils import configure_logger
 from stable_baselines3.common.vec_env import VecEnv
 
@@ -296,6 +303,31 @@ class GCSL(OffPolicyAlgorithm):
                 )
         return self.policy.to_env_actions(buffer_actions), buffer_actions
 
+    def collect_rollouts(
+        self,
+        env: VecEnv,
+        callback: BaseCallback,
+        train_freq: TrainFreq,
+        replay_buffer: ReplayBuffer,
+        action_noise: ActionNoise | None = None,
+        learning_starts: int = 0,
+        log_interval: int | None = None,
+    ) -> RolloutReturn:
+        """
+        SB3's collection, stopped at the ``learn`` budget: where one more ``train_freq`` (an episode of the env's time
+        limit, or a block of steps) would run past ``total_timesteps``, only the steps left are collected, so that
+        ``learn(n)`` takes n env steps (with several envs, n rounded up to a multiple of their number). A cut episode
+        goes on at the next ``learn(..., reset_num_timesteps=False)``. Arguments and result as in SB3.
+        """
+        steps_left = -(-(self._total_timesteps - self.num_timesteps) // env.num_envs)
+        block = train_freq.frequency
+        if train_freq.unit == TrainFrequencyUnit.EPISODE:
+            horizon = time_limit(env)
+            block = steps_left if horizon is None else block * horizon  # an episode of unknown length: SB3's collection
+        if 0 < steps_left < block:
+            train_freq = TrainFreq(steps_left, TrainFrequencyUnit.STEP)
+        return super().collect_rollouts(env, callback, train_freq, replay_buffer, action_noise, learning_starts, log_interval)
+
     def _store_transition(
         self,
         replay_buffer: ReplayBuffer,
@@ -321,6 +353,8 @@ class GCSL(OffPolicyAlgorithm):
         :param gradient_steps: number of gradient steps
         :param batch_size: minibatch size
         """
+        if not self._has_finished_episode():
+            return
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         stats = []
@@ -333,6 +367,13 @@ class GCSL(OffPolicyAlgorithm):
             self.policy.optimizer.step()
             stats.append(batch_stats)
         self._record_train_stats(gradient_steps, stats)
+
+    def _has_finished_episode(self) -> bool:
+        """
+        :return: whether the replay buffer holds a finished episode, the first data relabeling can use (a ``learn``
+            budget can end before the first episode does: then ``train`` has nothing to learn from yet and skips)
+        """
+        return self.replay_buffer._longest_episode > 0
 
     def _policy_loss(self, batch: GCSLReplayBufferSamples, weights: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         """
@@ -563,7 +604,7 @@ class GCSL(OffPolicyAlgorithm):
         check_int("log_interval", log_interval)
         batch_size = self.batch_size if batch_size is None else batch_size
         check_int("batch_size", batch_size, low=1)
-        if self.replay_buffer is None or self.replay_buffer._longest_episode == 0:
+        if self.replay_buffer is None or not self._has_finished_episode():
             raise RuntimeError(
                 "train_offline needs finished episodes in the replay buffer: call model.add_demonstrations(...) first."
             )

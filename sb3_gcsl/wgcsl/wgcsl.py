@@ -130,6 +130,8 @@ class WGCSL(GCSL):
         :param gradient_steps: number of gradient steps
         :param batch_size: minibatch size
         """
+        if not self._has_finished_episode():
+            return
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         stats = []
