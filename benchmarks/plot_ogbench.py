@@ -49,7 +49,7 @@ def plot(results: pd.DataFrame, path: Path) -> None:
     :param path: the PNG file
     """
     datasets = list(dict.fromkeys(results["dataset"]))
-    fig, axes = plt.subplots(1, len(datasets), figsize=(4.4 * len(datasets), 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(datasets), figsize=(4.8 * len(datasets), 4.0), squeeze=False)
     colors = {variant: f"C{index}" for index, variant in enumerate(dict.fromkeys([*VARIANTS, *results["variant"]]))}
     for ax, dataset in zip(axes[0], datasets, strict=True):
         rows = results[results["dataset"] == dataset]
@@ -64,12 +64,13 @@ def plot(results: pd.DataFrame, path: Path) -> None:
         regenerated = " (regenerated)" if rows["regenerated"].astype(str).eq("True").any() else ""
         ax.set_title(f"{dataset}\n{rows['dataset_episodes'].iloc[0]} episodes{regenerated}", fontsize=9)
         ax.set_xlabel("gradient steps")
+        ax.xaxis.set_major_formatter(lambda steps, _: f"{steps / 1000:g}k")
         ax.set_ylabel("overall success (%)")
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
     batch_size = results["batch_size"].iloc[0]
-    fig.suptitle(f"Offline GCSL variants on OGBench (OGBench's protocol, batch {batch_size})", fontsize=10)
+    fig.suptitle(f"Offline GCSL on OGBench\n(OGBench's protocol, batch {batch_size})", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
 
