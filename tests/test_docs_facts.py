@@ -109,3 +109,9 @@ def test_images_training_snippet_fits_a_cpu_in_about_a_minute():
     assert gradient_steps * settings.get("batch_size", 256) / 64 <= 200
     after = text.split("## Training", 1)[1].split("```python", 1)[1].split("```", 1)[1]
     assert after.lstrip().startswith("This snippet took")  # its time on a CPU, right after it
+
+
+def test_readme_quick_start_gives_the_spread_over_seeds():
+    # One seed's result varies with the machine: the Quick start quotes the spread over seeds
+    quick_start = (ROOT / "README.md").read_text().split("## Quick start", 1)[1].split("\n## ", 1)[0]
+    assert re.search(r"\d\.\d+ ± \d\.\d+", quick_start) and "--seed S" in quick_start
