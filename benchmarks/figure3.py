@@ -22,7 +22,8 @@ Each checkpoint (and the final model, when the budget is not a multiple of ``EVA
 paper's protocol (``common.evaluate_checkpoint``, i.e. :func:`sb3_gcsl.common.evaluation.evaluate_goal_policy`): 50
 greedy episodes, distance to the goal at the last step and success. The zoo's own ``EvalCallback`` records episode
 returns, not the final distance, and is switched off. ``wall_seconds`` is the training time up to the checkpoint,
-over all the segments of an interrupted run (zoo start-up included, evaluation excluded).
+over all the segments of an interrupted run (zoo start-up included, evaluation excluded), ``cpu_seconds`` the training
+process's CPU time over the same span (empty in rows of runs made before it was recorded).
 
 Stopping and rerunning: a run stopped at any point (Ctrl-C, SIGKILL of the process group, a lost machine) resumes from
 its last resume point when the same command is rerun, and ends with the same number of steps; finished runs (their
@@ -148,7 +149,8 @@ DEFAULT_EVAL_FREQ = 10_000  # as the paper's curves
 # machine: the CPU model and core count of the machine that trained and evaluated the run (empty in rows from before
 # the column was added)
 SUMMARY_COLUMNS = (
-    "algo", "env", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds", "machine"
+    "algo", "env", "seed", "budget", "timesteps", "success_rate", "final_distance", "wall_seconds", "cpu_seconds",
+    "machine",
 )  # fmt: skip
 # One summary row per evaluation of a run
 ROW_KEY = ("algo", "env", "seed", "budget", "timesteps")
@@ -279,14 +281,15 @@ def train(run: Run, eval_freq: int, log_folder: Path) -> Path:
     return state_dir
 
 
-def checkpoints(state_dir: Path, run: Run, eval_freq: int) -> list[tuple[Path, int | None, float]]:
+def checkpoints(state_dir: Path, run: Run, eval_freq: int) -> list[tuple[Path, int | None, dict[str, float]]]:
     """
     :param state_dir: the runner's state folder of a finished run
     :param run: the run
     :param eval_freq: checkpoint frequency in env steps
-    :return: ``(path, timesteps, wall seconds)`` of the checkpoints within the budget in order, then the final model
-        with ``timesteps`` None (they are the model's ``num_timesteps``) if the budget is not a multiple of
-        ``eval_freq``
+    :return: ``(path, timesteps, times)`` of the checkpoints within the budget in order, then the final model with
+        ``timesteps`` None (they are the model's ``num_timesteps``) if the budget is not a multiple of ``eval_freq``;
+        ``times`` holds the training time to the checkpoint, ``wall_seconds`` and ``cpu_seconds`` (the process's
+        CPU time, missing for runs of older code)
     """
     import resumable_train
 
@@ -294,10 +297,10 @@ def checkpoints(state_dir: Path, run: Run, eval_freq: int) -> list[tuple[Path, i
     for step in range(eval_freq, run.timesteps + 1, eval_freq):
         path = resumable_train.checkpoint_path(state_dir, step)
         if path.is_file():
-            found.append((path, step, read_json(path.with_suffix(".json"))["wall_seconds"]))
+            found.append((path, step, read_json(path.with_suffix(".json"))))
     if run.timesteps % eval_freq:
         final = read_json(state_dir / resumable_train.FINAL_FILE)
-        found.append((Path(final["model"]), None, final["wall_seconds"]))
+        found.append((Path(final["model"]), None, final))
     return found
 
 
@@ -326,7 +329,7 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
         th.set_num_threads(1)
         state_dir = train(run, eval_freq, log_folder)
         rows, machine = [], describe_machine()
-        for path, timesteps, wall_seconds in checkpoints(state_dir, run, eval_freq):
+        for path, timesteps, times in checkpoints(state_dir, run, eval_freq):
             num_timesteps, result = evaluate_checkpoint(
                 METHODS[run.algo].algo, path, run.env_id, run.seed, n_eval_episodes, METHODS[run.algo].deterministic
             )
@@ -339,7 +342,8 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
                     "timesteps": num_timesteps if timesteps is None else timesteps,
                     "success_rate": round(result["success_rate"], 4),
                     "final_distance": round(result["final_distance"], 4),
-                    "wall_seconds": round(wall_seconds, 1),
+                    "wall_seconds": round(times["wall_seconds"], 1),
+                    "cpu_seconds": round(times["cpu_seconds"], 1) if "cpu_seconds" in times else "",
                     "machine": machine,
                 }
             )

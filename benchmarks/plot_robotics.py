@@ -6,8 +6,9 @@ One panel per env: the success rate against env steps of each row (GCSL, its var
 over seeds (line) and the standard deviation (shaded), in ``docs/figures/robotics_success.png``. In
 ``docs/robotics.md`` the text between ``<!-- robotics-table:begin -->`` and ``<!-- robotics-table:end -->`` is
 replaced by, per env, two tables (success rate and final distance at every evaluation, mean +- std over seeds) with
-each row's training time to its last evaluation (wall-clock, mean over seeds) and its ratio to TD3 + HER's. Only the
-runs of each (row, env)'s largest budget are used::
+each row's training CPU time to its last evaluation (per seed, where recorded) and the ratio of its mean to TD3 +
+HER's. CPU time, not wall-clock: the runs share 2 cores with each other and with other work, which stretches their
+wall-clock times by different amounts. Only the runs of each (row, env)'s largest budget are used::
 
     python benchmarks/plot_robotics.py
 """
@@ -83,15 +84,16 @@ def env_tables(runs: pd.DataFrame) -> str:
     """
     :param runs: the selected rows of one env
     :return: its Markdown tables: success rate, then final distance, at every evaluation (mean +- std over seeds, or
-        the value of a single seed), with the training time to the last evaluation
+        the value of a single seed), with the training CPU time to the last evaluation
     """
     steps = sorted(runs["timesteps"].unique())
-    reference = runs[(runs["algo"] == REFERENCE) & (runs["timesteps"] == runs["budget"])]["wall_seconds"]
+    last = runs[runs["timesteps"] == runs["budget"]]
+    reference = last.loc[last["algo"] == REFERENCE, "cpu_seconds"].dropna()
     sections = []
     for metric, name, digits in (("success_rate", "success rate", 2), ("final_distance", "final distance", 3)):
         header = ["row", "seeds", *(f"{step / 1000:g}k" for step in steps)]
         if metric == "success_rate":
-            header += ["training time (s)", f"time / {label(REFERENCE)}'s"]
+            header += ["CPU time (s) per seed", f"/ {label(REFERENCE)}'s"]
         lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
         for algo in dict.fromkeys(runs["algo"]):
             algo_runs = runs[runs["algo"] == algo]
@@ -100,8 +102,8 @@ def env_tables(runs: pd.DataFrame) -> str:
                 values = algo_runs.loc[algo_runs["timesteps"] == step, metric]
                 cells.append(cell(values, digits))
             if metric == "success_rate":
-                times = algo_runs.loc[algo_runs["timesteps"] == algo_runs["budget"], "wall_seconds"]
-                cells.append(f"{times.mean():,.0f}" if len(times) else "-")
+                times = last.loc[last["algo"] == algo, "cpu_seconds"].dropna()
+                cells.append(", ".join(f"{time:,.0f}" for time in times) if len(times) else "-")
                 ratio = times.mean() / reference.mean() if len(times) and len(reference) else None
                 cells.append(f"{ratio:.2f}" if ratio is not None else "-")
             lines.append("| " + " | ".join(cells) + " |")

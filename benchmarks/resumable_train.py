@@ -310,7 +310,7 @@ def install(state_dir: Path, eval_freq: int, resume_freq: int, started_at: float
     def final_save_trained_model(self: ExperimentManager, model: BaseAlgorithm) -> None:
         save_trained_model(self, model)
         final = {"model": f"{self.save_path}/{self.env_name}.zip", "num_timesteps": model.num_timesteps}
-        finish_run(state_dir, {**final, "wall_seconds": elapsed()})
+        finish_run(state_dir, {**final, "wall_seconds": elapsed(), "cpu_seconds": elapsed.cpu()})
 
     ExperimentManager.setup_experiment = resumed_setup_experiment
     ExperimentManager.learn = resumed_learn

@@ -44,7 +44,8 @@ def test_an_evaluation_row_evaluates_the_runs_of_its_row_with_sampled_actions(tm
     checkpoints.mkdir(parents=True)
     for step in (10_000, 20_000):
         (checkpoints / f"rl_model_{step}_steps.zip").touch()
-        (checkpoints / f"rl_model_{step}_steps.json").write_text(f'{{"wall_seconds": {step / 100}}}')
+        times = f'"wall_seconds": {step / 100}' + (f', "cpu_seconds": {step / 200}' if step > 10_000 else "")
+        (checkpoints / f"rl_model_{step}_steps.json").write_text("{" + times + "}")
     monkeypatch.setattr(figure3, "train", lambda run, eval_freq, log_folder: folder / figure3.STATE_DIR)
     calls = []
 
@@ -55,9 +56,10 @@ def test_an_evaluation_row_evaluates_the_runs_of_its_row_with_sampled_actions(tm
     monkeypatch.setattr(figure3, "evaluate_checkpoint", evaluate_checkpoint)
     rows = figure3.evaluate_run(run, 10_000, tmp_path, 2)
     assert calls == [("gcsl", "rl_model_10000_steps.zip", False), ("gcsl", "rl_model_20000_steps.zip", False)]
-    assert [(row["algo"], row["timesteps"], row["wall_seconds"]) for row in rows] == [
-        ("gcsl_sampled", 10_000, 100.0),
-        ("gcsl_sampled", 20_000, 200.0),
+    # (the first checkpoint's JSON, of older code, has no CPU time)
+    assert [(row["algo"], row["timesteps"], row["wall_seconds"], row["cpu_seconds"]) for row in rows] == [
+        ("gcsl_sampled", 10_000, 100.0, ""),
+        ("gcsl_sampled", 20_000, 200.0, 100.0),
     ]
     # its own evaluations file beside the defaults' (which it leaves alone)
     assert (folder / "evaluations_gcsl_sampled.json").is_file() and not (folder / figure3.EVALUATIONS_FILE).exists()

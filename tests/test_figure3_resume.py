@@ -66,8 +66,9 @@ def test_resume_after_sigkill(tmp_path):
     rows = _summary(summary)
     assert [row["timesteps"] for row in rows] == ["200", "400", "600", "2500"]
     assert rows[-1]["budget"] == "15000" and {row["budget"] for row in rows[:-1]} == {str(BUDGET)}
-    # Training time accumulates over the two segments
+    # Training time (wall-clock and the process's CPU time) accumulates over the two segments
     assert 0 < float(rows[0]["wall_seconds"]) < float(rows[2]["wall_seconds"])
+    assert 0 < float(rows[0]["cpu_seconds"]) < float(rows[2]["cpu_seconds"])
 
     # A finished run is neither trained nor evaluated again, and the summary keeps its rows
     before = summary.read_text()

@@ -8,11 +8,13 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _rows(algo: str, seed: int, successes: list[float], seconds: float, budget: int = 20_000) -> list[dict]:
+def _rows(algo: str, seed: int, successes: list[float], seconds: float | None, budget: int = 20_000) -> list[dict]:
+    """``seconds``: the run's CPU time to its budget (None: not recorded); its wall-clock time is twice that"""
     steps = [budget * (index + 1) // len(successes) for index in range(len(successes))]
     return [
         dict(algo=algo, env="PointMaze_UMaze-v3", seed=seed, budget=budget, timesteps=step, success_rate=success,
-             final_distance=1 - success, wall_seconds=seconds * step / budget, machine="AMD EPYC, nproc = 2")
+             final_distance=1 - success, wall_seconds=2 * (seconds or 1) * step / budget,
+             cpu_seconds=seconds * step / budget if seconds else None, machine="AMD EPYC, nproc = 2")
         for step, success in zip(steps, successes, strict=True)
     ]  # fmt: skip
 
@@ -23,15 +25,17 @@ def test_tables_replace_the_marked_text_and_compare_times(tmp_path):
 
     rows = _rows("gcsl", 0, [0.2, 0.4], 100) + _rows("gcsl", 1, [0.4, 0.6], 140)
     rows += _rows("td3_sb3her", 0, [0.0, 0.8], 480) + _rows("gcsl", 0, [0.1], 10, budget=10_000)  # a smaller budget
+    rows += _rows("gcsl_5bins", 0, [0.1, 0.3], None)  # a run of code that did not record its CPU time
     csv, doc, figure = tmp_path / "robotics.csv", tmp_path / "robotics.md", tmp_path / "robotics.png"
     pd.DataFrame(rows).to_csv(csv, index=False)
     doc.write_text(f"intro\n\n{plot_robotics.BEGIN}\nold table\n{plot_robotics.END}\n\nafter\n")
     plot_robotics.main(["--csv", str(csv), "--doc", str(doc), "--figure", str(figure)])
     text = doc.read_text()
     assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "old table" not in text
-    # GCSL: two seeds of the 20,000-step budget (the 10,000-step run is left out), 120 s against TD3's 480 s
-    assert "| GCSL | 2 | 0.30 ± 0.10 | 0.50 ± 0.10 | 120 | 0.25 |" in text
+    # GCSL: two seeds of the 20,000-step budget (the 10,000-step run is left out), 120 s of CPU against TD3's 480 s
+    assert "| GCSL | 2 | 0.30 ± 0.10 | 0.50 ± 0.10 | 100, 140 | 0.25 |" in text
     assert "| TD3 + SB3 HER | 1 | 0.00 | 0.80 | 480 | 1.00 |" in text
+    assert "| GCSL, 5 bins | 1 | 0.10 | 0.30 | - | - |" in text
     assert "| GCSL | 2 | 0.700 ± 0.100 | 0.500 ± 0.100 |" in text  # final distances
     assert figure.stat().st_size > 0
     # rerun: the same text, markers kept once
