@@ -117,6 +117,7 @@ class Method:
 
 DISCOUNT_KWARGS = "dict(relabel_discount=0.99)"
 GAUSSIAN_KWARGS = "dict(action_head='gaussian')"
+HALF_UPDATES = (("train_freq", "2"), ("gradient_steps", "1"))
 METHODS = {
     method.name: method
     for method in (
@@ -135,6 +136,8 @@ METHODS = {
         Method("wgcsl", "wgcsl", "WGCSL"),
         Method("gcsl_discount", "gcsl", "GCSL, relabel_discount", "gcsl", (("replay_buffer_kwargs", DISCOUNT_KWARGS),)),
         Method("wgcsl_gaussian", "wgcsl", "WGCSL, Gaussian head", "wgcsl", (("policy_kwargs", GAUSSIAN_KWARGS),)),
+        # half its CPU cost: one gradient step per 2 env steps (WGCSL's step costs about twice GCSL's: V trains too)
+        Method("wgcsl_half", "wgcsl", "WGCSL, 1 gradient step per 2 env steps", "wgcsl", HALF_UPDATES),
         # the runs of the defaults, evaluated with actions sampled from the policy (what it was trained to imitate)
         Method("gcsl_sampled", "gcsl", "GCSL, sampled actions at evaluation", evaluates="gcsl", deterministic=False),
     )

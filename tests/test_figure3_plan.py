@@ -15,6 +15,11 @@ def test_a_variant_row_runs_another_rows_file_with_its_overrides(tmp_path):
     assert command[command.index("--algo") + 1] == "gcsl"
     assert command[command.index("-conf") + 1] == "zoo_hyperparams/gcsl.yml"
     assert command[command.index("-params") + 1] == "policy_kwargs:dict(n_bins=5)"
+    # several overrides: each its own -params item
+    (half,) = figure3.plan_runs(["wgcsl_half"], ["PointMaze_UMaze-v3"], [0], 100_000)
+    command = figure3.zoo_command(half, 10_000, tmp_path)
+    assert command[command.index("-conf") + 1] == "zoo_hyperparams/wgcsl.yml"
+    assert command[command.index("-params") + 1 :][:2] == ["train_freq:2", "gradient_steps:1"]
     # its own folder and CSV rows, apart from the defaults' run
     assert figure3.run_folder(run, tmp_path).name == "gcsl_5bins_PointMaze_UMaze-v3_seed0_n100000"
     # the paper's envs have no variant run unless asked for, and Figure 3 runs its four rows by default
