@@ -127,17 +127,44 @@ def format_value(value: Any) -> str:
     return str(value)
 
 
+def write_between_markers(text: str, path: Path, begin: str, end: str) -> None:
+    """
+    Replace the text between the markers ``begin`` and ``end`` of the file ``path`` by ``text`` (the block is
+    appended, with its markers, where the file has none), for the generated tables of the docs pages.
+
+    :param text: the new text between the markers
+    :param path: the Markdown file (created if missing)
+    :param begin: the opening marker
+    :param end: the closing marker
+    """
+    document = path.read_text() if path.exists() else ""
+    block = f"{begin}\n{text}\n{end}"
+    if begin in document and end in document:
+        document = document[: document.index(begin)] + block + document[document.index(end) + len(end) :]
+    else:
+        document = document.rstrip("\n") + ("\n\n" if document else "") + block + "\n"
+    path.write_text(document)
+
+
+def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> str:
+    """
+    :param rows: one dict per row
+    :param columns: the keys to show, in order
+    :return: the rows as a Markdown table
+    """
+    lines = ["| " + " | ".join(columns) + " |", "|" + "|".join(" --- " for _ in columns) + "|"]
+    lines += ["| " + " | ".join(format_value(row[column]) for column in columns) + " |" for row in rows]
+    return "\n".join(lines)
+
+
 def print_table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> None:
     """
-    Print rows as a markdown table.
+    Print rows as a Markdown table (:func:`markdown_table`).
 
     :param rows: one dict per row
     :param columns: the keys to print, in order
     """
-    print("| " + " | ".join(columns) + " |")
-    print("|" + "|".join(" --- " for _ in columns) + "|")
-    for row in rows:
-        print("| " + " | ".join(format_value(row[column]) for column in columns) + " |")
+    print(markdown_table(rows, columns))
 
 
 def write_csv(

@@ -1,12 +1,14 @@
 """
 Plot the OGBench benchmark (``benchmarks/ogbench_offline.py``): one panel per dataset, OGBench's overall success
 rate (%) against gradient steps, a line per variant (mean over seeds, standard deviation shaded), and OGBench's
-published GCBC number (after 1M gradient steps) as a dashed line. Prints a Markdown table: a row per dataset, a column
-per variant with the overall success at the variant's last step, mean +- std (seeds), and a column per method of
-OGBench's paper with its published number (``ogbench_offline.PUBLISHED``)::
+published GCBC number (after 1M gradient steps) as a dashed line. Writes the figure's tables into ``docs/ogbench.md``,
+between ``<!-- ogbench-results:begin -->`` and ``<!-- ogbench-results:end -->`` (and prints them): a summary, a row
+per dataset and a column per variant with the overall success at the variant's last step, mean +- std (seeds), beside
+a column per method of OGBench's paper with its published number (``ogbench_offline.PUBLISHED``); then per dataset,
+a row per variant with its success at every evaluation and per task at the last one::
 
     python benchmarks/plot_ogbench.py [--csv benchmarks/results/ogbench.csv] [--output docs/figures/ogbench.png] \\
-        [--batch-size 256]
+        [--doc docs/ogbench.md] [--batch-size 256]
 
 The CSV may hold runs of several batch sizes and dataset sizes: the plot shows one batch size (``--batch-size``,
 default the largest in the CSV) and, per dataset, the runs on its largest number of episodes.
@@ -21,11 +23,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, mean_std, plot_over_seeds, print_table, save_figure
+from common import REPO, RESULTS_DIR, markdown_table, mean_std, plot_over_seeds, save_figure, write_between_markers
 from ogbench_offline import DATASETS, PUBLISHED_GCBC, PUBLISHED_METHODS, PUBLISHED_SOURCE, VARIANTS, published_cell
 
 # The table's column of each published method
 PUBLISHED_LABELS = {method: f"OGBench {method} (%)" for method in PUBLISHED_METHODS}
+BEGIN, END = "<!-- ogbench-results:begin -->", "<!-- ogbench-results:end -->"
+TASKS = [f"task{task}" for task in range(1, 6)]  # OGBench's 5 evaluation tasks
 
 
 def select(results: pd.DataFrame, batch_size: int | None = None) -> pd.DataFrame:
@@ -74,6 +78,11 @@ def plot(results: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
+def cell(values: pd.Series) -> str:
+    """:return: ``mean ± std`` of several seeds' values, the value of one, with one decimal"""
+    return f"{values.iloc[0]:.1f}" if len(values) == 1 else mean_std(values, 1)
+
+
 def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
     """
     :param results: the selected rows (:func:`select`)
@@ -92,32 +101,82 @@ def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
                 continue
             step = variant_runs["gradient_steps"].max()
             values = 100 * variant_runs.loc[variant_runs["gradient_steps"] == step, "overall"]
-            row[variant] = f"{mean_std(values, 1)} ({len(values)})" + ("" if step == last_step else f" at {step:,}")
+            row[variant] = f"{cell(values)} ({len(values)})" + ("" if step == last_step else f" at {step:,}")
         for method, label in PUBLISHED_LABELS.items():
             row[label] = published_cell(dataset, method)
         rows.append(row)
     return rows
 
 
+def curve_table(runs: pd.DataFrame) -> str:
+    """
+    :param runs: the selected rows (:func:`select`) of one dataset
+    :return: a Markdown table, a row per variant: its seeds, the overall success (%) at each evaluation step (mean +-
+        std over the seeds evaluated there), and per task at its last step (means over seeds), with a caption naming
+        the dataset, whether it was regenerated, and the evaluation episodes per task at each step
+    """
+    steps = sorted(runs["gradient_steps"].unique())
+    episodes = runs.groupby("gradient_steps")["eval_episodes"].max()
+    rows = []
+    for variant in dict.fromkeys(runs["variant"]):
+        variant_runs = runs[runs["variant"] == variant]
+        row = {"variant": f"`{variant}`", "seeds": str(variant_runs["seed"].nunique())}
+        for step in steps:
+            values = 100 * variant_runs.loc[variant_runs["gradient_steps"] == step, "overall"]
+            row[f"{step:,} steps"] = cell(values) if len(values) else "-"
+        last = variant_runs[variant_runs["gradient_steps"] == variant_runs["gradient_steps"].max()]
+        row["per task at its last step (1-5)"] = " / ".join(f"{100 * last[task].mean():.0f}" for task in TASKS)
+        rows.append(row)
+    regenerated = runs["regenerated"].astype(str).eq("True").any()
+    source = (
+        "a dataset regenerated with OGBench's procedure (`generate_dataset`), not OGBench's file"
+        if regenerated
+        else "OGBench's file"
+    )
+    caption = (
+        f"`{runs['dataset'].iloc[0]}`, {runs['dataset_episodes'].iloc[0]:,} episodes, {source}; overall success (%) by "
+        f"OGBench's protocol at batch {runs['batch_size'].iloc[0]}, "
+        + ", ".join(
+            f"{count} episodes per task at {' and '.join(f'{step:,}' for step in steps if episodes[step] == count)} steps"
+            for count in dict.fromkeys(episodes[step] for step in steps)
+        )
+        + f" (machine: {', '.join(sorted({str(machine) for machine in runs['machine'].dropna()}))}):"
+    )
+    return f"{caption}\n\n{markdown_table(rows, list(rows[0]))}"
+
+
+def tables(results: pd.DataFrame) -> str:
+    """:return: the Markdown of the summary table (:func:`table_rows`), then each dataset's :func:`curve_table`"""
+    summary_rows = table_rows(results)
+    summary = (
+        "Overall success (%) at each variant's last step, mean ± std (seeds), beside OGBench's published numbers (1M "
+        f"gradient steps at batch 1024):\n\n{markdown_table(summary_rows, list(summary_rows[0]))}"
+    )
+    curves = [curve_table(results[results["dataset"] == dataset]) for dataset in dict.fromkeys(results["dataset"])]
+    return "\n\n".join([summary, *curves])
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """
-    Plot ``ogbench.csv`` and print its table.
+    Plot ``ogbench.csv``, write its tables into the docs page and print them.
 
     :param argv: the arguments (None: the command line's)
     """
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "ogbench.csv")
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "ogbench.png")
+    parser.add_argument("--doc", type=Path, default=REPO / "docs" / "ogbench.md", help="the page for the tables")
     parser.add_argument("--batch-size", type=int, help="the runs' batch size (default: the largest in the CSV)")
     args = parser.parse_args(argv)
     results = select(pd.read_csv(args.csv), args.batch_size)
     if results.empty:
         parser.error(f"{args.csv} has no runs with batch size {args.batch_size}")
     plot(results, args.output)
-    rows = table_rows(results)
-    print_table(rows, list(rows[0]))
+    text = tables(results)
+    write_between_markers(text, args.doc, BEGIN, END)
+    print(text)
     print(f"OGBench's published numbers: {PUBLISHED_SOURCE}")
-    print(f"Wrote {args.output}")
+    print(f"Wrote {args.output} and the tables of {args.doc}")
 
 
 if __name__ == "__main__":

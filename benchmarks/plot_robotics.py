@@ -22,7 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, mean_std, plot_over_seeds, save_figure
+from common import REPO, RESULTS_DIR, mean_std, plot_over_seeds, save_figure, write_between_markers
 from figure3 import ALGOS, METHODS, ROBOTICS_ENVS
 
 BEGIN, END = "<!-- robotics-table:begin -->", "<!-- robotics-table:end -->"
@@ -121,17 +121,6 @@ def tables(results: pd.DataFrame) -> str:
     return "\n\n".join(parts)
 
 
-def write_tables(text: str, path: Path) -> None:
-    """Replace the text between the markers of ``path`` (appended with its markers if it has none) by ``text``."""
-    document = path.read_text() if path.exists() else ""
-    block = f"{BEGIN}\n{text}\n{END}"
-    if BEGIN in document and END in document:
-        document = document[: document.index(BEGIN)] + block + document[document.index(END) + len(END) :]
-    else:
-        document = document.rstrip("\n") + ("\n\n" if document else "") + block + "\n"
-    path.write_text(document)
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     """
     Plot ``robotics.csv`` and write its tables.
@@ -148,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         parser.error(f"{args.csv} has no runs")
     plot(results, args.figure)
     text = tables(results)
-    write_tables(text, args.doc)
+    write_between_markers(text, args.doc, BEGIN, END)
     print(text)
     print(f"wrote {args.figure} and the tables of {args.doc}")
 

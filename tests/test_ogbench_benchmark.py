@@ -127,9 +127,11 @@ def test_a_stopped_run_resumes_from_its_checkpoint(tiny: dict[str, Path], tmp_pa
 
 @pytest.mark.slow
 def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], tmp_path: Path):
-    figure = tmp_path / "ogbench.png"
+    figure, doc = tmp_path / "ogbench.png", tmp_path / "ogbench.md"
+    doc.write_text("intro\n\n<!-- ogbench-results:begin -->\nold\n<!-- ogbench-results:end -->\n\nafter\n")
+    command = [sys.executable, str(BENCHMARKS / "plot_ogbench.py"), "--csv", str(tiny["output"]), "--output", str(figure)]
     result = subprocess.run(
-        [sys.executable, str(BENCHMARKS / "plot_ogbench.py"), "--csv", str(tiny["output"]), "--output", str(figure)],
+        [*command, "--doc", str(doc)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -139,3 +141,8 @@ def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], 
     assert figure.stat().st_size > 0 and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "| dataset | steps | gcsl-paper | OGBench GCBC (%) |" in result.stdout
     assert f"| {DATASET} | 10 | " in result.stdout and "(1) | 9 ± 6 |" in result.stdout
+    # the same tables between the page's markers, with a row per variant and its success at each evaluation
+    text = doc.read_text()
+    assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "\nold\n" not in text
+    assert "| dataset | steps | gcsl-paper |" in text and "| variant | seeds | 5 steps | 10 steps |" in text
+    assert "| `gcsl-paper` | 1 | " in text
