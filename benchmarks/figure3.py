@@ -117,6 +117,9 @@ class Method:
 
 DISCOUNT_KWARGS = "dict(relabel_discount=0.99)"
 GAUSSIAN_KWARGS = "dict(action_head='gaussian')"
+# Training after each episode with one gradient step per env step collected (GCSL's defaults), or every 2 env steps
+# with one gradient step
+EVERY_STEP = (("train_freq", "None"), ("gradient_steps", "-1"))
 HALF_UPDATES = (("train_freq", "2"), ("gradient_steps", "1"))
 METHODS = {
     method.name: method
@@ -133,10 +136,12 @@ METHODS = {
         # continuous actions: a Gaussian over the Box actions, its mean when greedy
         Method("gcsl_gaussian", "gcsl", "GCSL, Gaussian head", "gcsl", (("policy_kwargs", GAUSSIAN_KWARGS),)),
         # WGCSL's weights on the library's defaults (zoo_hyperparams/wgcsl.yml), and its discounted relabeling alone
-        Method("wgcsl", "wgcsl", "WGCSL"),
+        # (one gradient step per env step, as GCSL's defaults: wgcsl.yml's PointMaze_UMaze-v3 entry had it when these
+        # rows ran, and now has half as many, the wgcsl_half row)
+        Method("wgcsl", "wgcsl", "WGCSL", "wgcsl", EVERY_STEP),
         Method("gcsl_discount", "gcsl", "GCSL, relabel_discount", "gcsl", (("replay_buffer_kwargs", DISCOUNT_KWARGS),)),
-        Method("wgcsl_gaussian", "wgcsl", "WGCSL, Gaussian head", "wgcsl", (("policy_kwargs", GAUSSIAN_KWARGS),)),
-        # half its CPU cost: one gradient step per 2 env steps (WGCSL's step costs about twice GCSL's: V trains too)
+        Method("wgcsl_gaussian", "wgcsl", "WGCSL, Gaussian head", "wgcsl", (("policy_kwargs", GAUSSIAN_KWARGS), *EVERY_STEP)),
+        # half the gradient steps, one per 2 env steps (WGCSL's value network trains beside the policy)
         Method("wgcsl_half", "wgcsl", "WGCSL, 1 gradient step per 2 env steps", "wgcsl", HALF_UPDATES),
         # the runs of the defaults, evaluated with actions sampled from the policy (what it was trained to imitate)
         Method("gcsl_sampled", "gcsl", "GCSL, sampled actions at evaluation", evaluates="gcsl", deterministic=False),

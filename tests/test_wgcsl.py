@@ -203,3 +203,18 @@ def test_rl_zoo3_train_and_enjoy(tmp_path):
         assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert (tmp_path / "logs" / "wgcsl" / "GoalFourRooms-v0_1" / "GoalFourRooms-v0.zip").is_file()
     assert "Success rate:" in result.stdout
+
+
+def test_the_point_maze_entry_takes_a_gradient_step_every_2_env_steps(tmp_path):
+    # wgcsl.yml's PointMaze_UMaze-v3 entry (docs/robotics.md): train_freq 2, gradient_steps 1, from the first finished
+    # episode (300 steps) on
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "wgcsl", "--env", "PointMaze_UMaze-v3", "--gym-packages",
+        "sb3_gcsl.envs", "gymnasium_robotics", "--num-threads", "1", "-conf", str(CONF), "-n", "700", "--seed", "0",
+        "--eval-freq", "-1", "-params", "learning_starts:100",
+    ]  # fmt: skip
+    result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    model = WGCSL.load(tmp_path / "logs" / "wgcsl" / "PointMaze_UMaze-v3_1" / "PointMaze_UMaze-v3.zip")
+    assert (model.train_freq.frequency, model.train_freq.unit.value, model.gradient_steps) == (2, "step", 1)
+    assert model._n_updates == len(range(300, 701, 2))  # after env steps 300, 302, ..., 700

@@ -27,12 +27,22 @@ FetchReach-v4:
   n_timesteps: !!float 5e4
 
 # gcsl.yml's PointMaze entry (the library's defaults, the time-varying policy) with WGCSL's weights and defaults
-# (gamma = 1 - 1/300 for the 300-step episodes). Measured at this budget (docs/robotics.md): greedy success
-# 0.96 +- 0.06 over seeds 0-2 (0.88, 1.00, 1.00), where GCSL's defaults reach 0.54 +- 0.06 (seeds 0, 1) and
-# TD3 + SB3 HER 0.92 (seed 0).
-PointMaze_UMaze-v3:
+# (gamma = 1 - 1/300 for the 300-step episodes), and one gradient step per 2 env steps (train_freq 2, gradient_steps 1:
+# WGCSL's value network trains beside the policy). Measured at this budget (docs/robotics.md, the wgcsl_half row of
+# benchmarks/figure3.py): greedy success 0.97 +- 0.02 over seeds 0-2 (0.96, 1.00, 0.96) in 706 to 820 CPU seconds,
+# about a third of TD3 + SB3 HER's; with one gradient step per env step 0.96 +- 0.06 (seeds 0-2); GCSL's defaults
+# reach 0.54 +- 0.06 (seeds 0, 1) and TD3 + SB3 HER 0.95 +- 0.04 (seeds 0-2).
+PointMaze_UMaze-v3: &wgcsl-point-maze
   n_timesteps: !!float 1e5
   policy: MultiInputPolicy
   learning_starts: 1000
+  train_freq: 2
+  gradient_steps: 1
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
+
+# The same in the medium maze (600-step episodes: gamma = 1 - 1/600), at the budget of docs/robotics.md's runs
+# (gcsl.yml's 1e6 was never run).
+PointMaze_Medium-v3:
+  <<: *wgcsl-point-maze
+  n_timesteps: !!float 2e5
