@@ -55,8 +55,11 @@ def plot(results: pd.DataFrame, path: Path) -> None:
     :param path: the PNG file
     """
     envs = list(dict.fromkeys(results["env"]))
-    fig, axes = plt.subplots(1, len(envs), figsize=(5.0 * len(envs), 4.0), squeeze=False)
-    colors = {algo: f"C{index}" for index, algo in enumerate(dict.fromkeys([*ALGOS, *results["algo"]]))}
+    fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs) + 3.0, 4.0), squeeze=False)
+    # a colour of its own for each row shown (tab10 repeats after 10)
+    shown = list(dict.fromkeys(results["algo"]))
+    palette = plt.get_cmap("tab10" if len(shown) <= 10 else "tab20")
+    colors = {algo: palette(index) for index, algo in enumerate(shown)}
     for ax, env in zip(axes[0], envs, strict=True):
         rows = results[results["env"] == env]
         for algo in dict.fromkeys(rows["algo"]):
@@ -68,8 +71,12 @@ def plot(results: pd.DataFrame, path: Path) -> None:
         ax.set_ylabel("success rate (50 greedy episodes)")
         ax.set_ylim(0, 1)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
+    # one legend for all panels, right of them
+    handles = {}
+    for ax in axes[0]:
+        handles.update(zip(*reversed(ax.get_legend_handles_labels()), strict=True))
+    fig.legend(handles.values(), handles.keys(), loc="center right", fontsize=7)
+    fig.tight_layout(rect=(0, 0, 1 - 2.9 / fig.get_figwidth(), 1))
     save_figure(fig, path)
 
 
