@@ -80,6 +80,13 @@ def mean_std(values: Sequence[float], digits: int = 2) -> str:
     return f"{values.mean():.{digits}f} ± {values.std():.{digits}f}"
 
 
+def seeds_cell(values: Any, digits: int) -> str:
+    """:return: ``mean ± std`` of several seeds' values (a pandas Series), the value of one, ``-`` for none"""
+    if len(values) == 1:
+        return f"{values.iloc[0]:.{digits}f}"
+    return mean_std(values, digits) if len(values) else "-"
+
+
 def seed_count(runs: Any) -> str:
     """:return: ``"1 seed"``, ``"3 seeds"``: how many seeds a results frame (a ``seed`` column) holds, for legends"""
     count = runs["seed"].nunique()

@@ -23,7 +23,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, markdown_table, mean_std, plot_over_seeds, save_figure, write_between_markers
+from common import REPO, RESULTS_DIR, markdown_table, plot_over_seeds, save_figure, seeds_cell, write_between_markers
 from ogbench_offline import DATASETS, PUBLISHED_GCBC, PUBLISHED_METHODS, PUBLISHED_SOURCE, VARIANTS, published_cell
 
 # The table's column of each published method
@@ -78,11 +78,6 @@ def plot(results: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
-def cell(values: pd.Series) -> str:
-    """:return: ``mean ± std`` of several seeds' values, the value of one, with one decimal"""
-    return f"{values.iloc[0]:.1f}" if len(values) == 1 else mean_std(values, 1)
-
-
 def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
     """
     :param results: the selected rows (:func:`select`)
@@ -101,7 +96,7 @@ def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
                 continue
             step = variant_runs["gradient_steps"].max()
             values = 100 * variant_runs.loc[variant_runs["gradient_steps"] == step, "overall"]
-            row[variant] = f"{cell(values)} ({len(values)})" + ("" if step == last_step else f" at {step:,}")
+            row[variant] = f"{seeds_cell(values, 1)} ({len(values)})" + ("" if step == last_step else f" at {step:,}")
         for method, label in PUBLISHED_LABELS.items():
             row[label] = published_cell(dataset, method)
         rows.append(row)
@@ -123,7 +118,7 @@ def curve_table(runs: pd.DataFrame) -> str:
         row = {"variant": f"`{variant}`", "seeds": str(variant_runs["seed"].nunique())}
         for step in steps:
             values = 100 * variant_runs.loc[variant_runs["gradient_steps"] == step, "overall"]
-            row[f"{step:,} steps"] = cell(values) if len(values) else "-"
+            row[f"{step:,} steps"] = seeds_cell(values, 1)
         last = variant_runs[variant_runs["gradient_steps"] == variant_runs["gradient_steps"].max()]
         row["per task at its last step (1-5)"] = " / ".join(f"{100 * last[task].mean():.0f}" for task in TASKS)
         rows.append(row)

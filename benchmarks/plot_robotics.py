@@ -22,7 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, mean_std, plot_over_seeds, save_figure, write_between_markers
+from common import REPO, RESULTS_DIR, markdown_table, plot_over_seeds, save_figure, seeds_cell, write_between_markers
 from figure3 import ALGOS, METHODS, ROBOTICS_ENVS
 
 BEGIN, END = "<!-- robotics-table:begin -->", "<!-- robotics-table:end -->"
@@ -80,13 +80,6 @@ def plot(results: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
-def cell(values: pd.Series, digits: int) -> str:
-    """:return: ``mean ± std`` of several seeds' values, the value of one, ``-`` for none"""
-    if len(values) == 1:
-        return f"{values.iloc[0]:.{digits}f}"
-    return mean_std(values, digits) if len(values) else "-"
-
-
 def env_tables(runs: pd.DataFrame) -> str:
     """
     :param runs: the selected rows of one env
@@ -101,20 +94,20 @@ def env_tables(runs: pd.DataFrame) -> str:
         header = ["row", "seeds", *(f"{step / 1000:g}k" for step in steps)]
         if metric == "success_rate":
             header += ["CPU time (s) per seed", f"/ {label(REFERENCE)}'s"]
-        lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
+        rows = []
         for algo in dict.fromkeys(runs["algo"]):
             algo_runs = runs[runs["algo"] == algo]
             cells = [label(algo), str(algo_runs["seed"].nunique())]
             for step in steps:
                 values = algo_runs.loc[algo_runs["timesteps"] == step, metric]
-                cells.append(cell(values, digits))
+                cells.append(seeds_cell(values, digits))
             if metric == "success_rate":
                 times = last.loc[last["algo"] == algo, "cpu_seconds"].dropna()
                 cells.append(", ".join(f"{time:,.0f}" for time in times) if len(times) else "-")
                 ratio = times.mean() / reference.mean() if len(times) and len(reference) else None
                 cells.append(f"{ratio:.2f}" if ratio is not None else "-")
-            lines.append("| " + " | ".join(cells) + " |")
-        sections.append(f"{name.capitalize()} at each evaluation:\n\n" + "\n".join(lines))
+            rows.append(dict(zip(header, cells, strict=True)))
+        sections.append(f"{name.capitalize()} at each evaluation:\n\n{markdown_table(rows, header)}")
     return "\n\n".join(sections)
 
 
