@@ -93,7 +93,7 @@ def test_wgcsl_yml_has_the_policy_of_gcsl_yml_paper_entries():
     gcsl = yaml.safe_load((ROOT / "zoo_hyperparams" / "gcsl.yml").read_text())
     wgcsl = yaml.safe_load((ROOT / "zoo_hyperparams" / "wgcsl.yml").read_text())
     for env_id in wgcsl:
-        if env_id.startswith("PointMaze"):  # gcsl.yml's entry (the library's defaults), half the gradient steps
+        if env_id.startswith(("PointMaze", "FetchPush")):  # gcsl.yml's entry (the library's defaults), half the steps
             expected = {**gcsl[env_id], "train_freq": 2, "gradient_steps": 1, "n_timesteps": wgcsl[env_id]["n_timesteps"]}
             assert wgcsl[env_id] == expected, env_id
         else:

@@ -46,3 +46,13 @@ PointMaze_UMaze-v3: &wgcsl-point-maze
 PointMaze_Medium-v3:
   <<: *wgcsl-point-maze
   n_timesteps: !!float 2e5
+
+# gcsl.yml's FetchPush entry (the library's defaults) with WGCSL's weights (gamma = 1 - 1/50) and half the gradient
+# steps, as in the mazes, at the budget of docs/robotics.md's FetchPush runs. Not measured yet.
+FetchPush-v4:
+  n_timesteps: !!float 3e5
+  policy: MultiInputPolicy
+  learning_starts: 1000
+  train_freq: 2
+  gradient_steps: 1
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
