@@ -41,13 +41,14 @@ FetchPush-v4:
   <<: *td3-sb3-her-fetch
   n_timesteps: !!float 1e6
 
-# Measured at this budget (docs/robotics.md): 0.92 success, seed 0
+# Measured at this budget (docs/robotics.md): 0.95 +- 0.04 success, seeds 0-2
 PointMaze_UMaze-v3: &point-maze
   <<: *td3-sb3-her
   n_timesteps: !!float 1e5
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
+# Measured at this budget (docs/robotics.md): 0.68 success, seed 0, in 5,536 CPU seconds
 PointMaze_Medium-v3:
   <<: *point-maze
-  n_timesteps: !!float 1e6
+  n_timesteps: !!float 2e5
