@@ -36,4 +36,4 @@ PointMaze_UMaze-v3: &sac-sb3-her-point-maze
 
 PointMaze_Medium-v3:
   <<: *sac-sb3-her-point-maze
-  n_timesteps: !!float 1e6
+  n_timesteps: !!float 2e5

@@ -51,4 +51,4 @@ PointMaze_UMaze-v3: &point-maze
 
 PointMaze_Medium-v3:
   <<: *point-maze
-  n_timesteps: !!float 1e6
+  n_timesteps: !!float 2e5
