@@ -49,7 +49,7 @@ PointMaze_Medium-v3:
   n_timesteps: !!float 2e5
 
 # gcsl.yml's FetchPush entry (the library's defaults) with WGCSL's weights (gamma = 1 - 1/50) and half the gradient
-# steps, as in the mazes, at the budget of docs/robotics.md's FetchPush runs. Not measured yet.
+# steps, as in the mazes, at 3e5 (the FetchPush budget of docs/robotics.md's plan). Not measured yet.
 FetchPush-v4:
   n_timesteps: !!float 3e5
   policy: MultiInputPolicy
