@@ -42,8 +42,8 @@ PointMaze_UMaze-v3: &wgcsl-point-maze
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
 # The same in the medium maze (600-step episodes: gamma = 1 - 1/600), at the budget of docs/robotics.md's runs.
-# Measured: 0.79 +- 0.11 success, seeds 0-1 (0.68, 0.90), in 2,273 and 2,179 CPU seconds (TD3 + SB3 HER, seed 0: 0.68
-# in 5,536 s; GCSL's defaults, seed 0: 0.14).
+# Measured: 0.77 +- 0.10 success, seeds 0-2 (0.68, 0.90, 0.72), in 1,705 to 2,273 CPU seconds (TD3 + SB3 HER, seeds
+# 0-1: 0.72 +- 0.04 in 4,646 and 5,536 s; GCSL's defaults, seed 0: 0.14).
 PointMaze_Medium-v3:
   <<: *wgcsl-point-maze
   n_timesteps: !!float 2e5
