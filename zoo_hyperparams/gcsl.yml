@@ -50,8 +50,8 @@ FetchPush-v4:
 # episodes in the medium maze. PointMaze reports info["success"]; the wrapper copies it to
 # info["is_success"] for SB3's success rates, but rl_zoo3 puts the Monitor under env_wrapper, so monitor.csv logs
 # the env's own "success".
-# Measured at this budget (docs/robotics.md, benchmarks/results/robotics.csv): 0.54 +- 0.06 success with greedy actions,
-# seeds 0-1 (0.75 +- 0.01 with actions sampled from the policy); WGCSL (zoo_hyperparams/wgcsl.yml) reaches 0.97 +- 0.02.
+# Measured at this budget (docs/robotics.md, benchmarks/results/robotics.csv): 0.53 +- 0.05 success with greedy actions,
+# seeds 0-2 (0.77 +- 0.02 with actions sampled from the policy); WGCSL (zoo_hyperparams/wgcsl.yml) reaches 0.97 +- 0.02.
 PointMaze_UMaze-v3: &gcsl-point-maze
   <<: *gcsl-defaults
   n_timesteps: !!float 1e5

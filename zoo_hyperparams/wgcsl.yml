@@ -31,7 +31,7 @@ FetchReach-v4:
 # WGCSL's value network trains beside the policy). Measured at this budget (docs/robotics.md, the wgcsl_half row of
 # benchmarks/figure3.py): greedy success 0.97 +- 0.02 over seeds 0-2 (0.96, 1.00, 0.96) in 706 to 820 CPU seconds,
 # about a third of TD3 + SB3 HER's; with one gradient step per env step 0.96 +- 0.06 (seeds 0-2); GCSL's defaults
-# reach 0.54 +- 0.06 (seeds 0, 1) and TD3 + SB3 HER 0.95 +- 0.04 (seeds 0-2).
+# reach 0.53 +- 0.05 (seeds 0-2) and TD3 + SB3 HER 0.95 +- 0.04 (seeds 0-2).
 PointMaze_UMaze-v3: &wgcsl-point-maze
   n_timesteps: !!float 1e5
   policy: MultiInputPolicy
