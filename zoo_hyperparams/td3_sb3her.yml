@@ -48,7 +48,8 @@ PointMaze_UMaze-v3: &point-maze
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
-# Measured at this budget (docs/robotics.md): 0.72 +- 0.04 success, seeds 0-1, in 5,536 and 4,646 CPU seconds
+# Measured at this budget (docs/robotics.md): 0.63 +- 0.14 success, seeds 0-2 (0.68, 0.76, 0.44), in 4,528 to
+# 5,536 CPU seconds
 PointMaze_Medium-v3:
   <<: *point-maze
   n_timesteps: !!float 2e5
