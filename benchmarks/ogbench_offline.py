@@ -21,11 +21,9 @@ Variants (:data:`VARIANTS`):
   (``horizon_conditioned=False``), GCSL's defaults otherwise ([400, 300] MLP, Adam 5e-4);
 - ``gcbc``: OGBench's GCBC actor: a Gaussian over continuous actions (``action_head="gaussian"``), time-invariant,
   [512, 512, 512] MLP, Adam 3e-4;
-- ``time-varying``: GCSL's default, the horizon-conditioned pi(a | s, g, h), 3 bins, with ``max_horizon`` = the
-  env's time limit (1,000 steps for the point mazes, 200 for ``cube-single``, whose dataset episodes are 1,000 steps
-  long: relabeled horizons there exceed what evaluation commands) or the dataset's longest episode where that is
-  shorter (200 steps for ``stitch``, whose episodes are 201 rows: acting then commands h = 200 down to 1 and starts
-  again every 200 steps, never a horizon the data lacks; see :func:`variant_kwargs`);
+- ``time-varying``: GCSL's default, the horizon-conditioned pi(a | s, g, h) with ``max_horizon`` = the env's time
+  limit (1,000 steps for the point mazes, 200 for ``cube-single``, whose dataset episodes are 1,000 steps long:
+  relabeled horizons there exceed what evaluation commands), 3 bins;
 - ``time-varying-5bins``: the same over 5 bins;
 - ``relabel-discount``: ``time-varying`` with each relabeled tuple weighted ``0.99 ** h``
   (``replay_buffer_kwargs=dict(relabel_discount=0.99)``, WGCSL's discounted relabeling weight alone);
@@ -202,7 +200,6 @@ class Dataset:
     :param path: its ``.npz`` file
     :param episodes: number of episodes the runs use (the file's first ones)
     :param transitions: their number of transitions
-    :param longest_episode: the number of transitions of the longest of them
     :param regenerated: whether the file was written by ``generate_dataset`` (not OGBench's download)
     """
 
@@ -210,7 +207,6 @@ class Dataset:
     path: Path
     episodes: int
     transitions: int
-    longest_episode: int
     regenerated: bool
 
 
@@ -301,27 +297,6 @@ def done_steps(rows: Iterable[dict[str, str]], run: Run) -> set[int]:
 # Datasets
 
 
-def variant_kwargs(variant: str, dataset: Dataset, time_limit: int) -> tuple[type[GCSL], dict[str, Any]]:
-    """
-    A variant's algorithm and keyword arguments for one dataset: those of :data:`VARIANTS`, and for a
-    horizon-conditioned policy ``max_horizon`` = the dataset's longest episode where that is shorter than the env's
-    time limit (which GCSL takes otherwise). Relabeling then never yields a horizon above ``max_horizon``, and acting
-    never commands one: the policy restarts its count every ``max_horizon`` steps instead of starting at the time
-    limit, a horizon no tuple of the data had.
-
-    :param variant: a key of :data:`VARIANTS`
-    :param dataset: the dataset the run learns from
-    :param time_limit: the evaluation env's time limit (``env.spec.max_episode_steps``)
-    :return: the algorithm class and a copy of its keyword arguments
-    """
-    algorithm, kwargs = VARIANTS[variant]
-    kwargs = copy.deepcopy(kwargs)
-    policy_kwargs = kwargs.get("policy_kwargs", {})
-    if policy_kwargs.get("horizon_conditioned", True) and dataset.longest_episode < time_limit:
-        kwargs["policy_kwargs"] = {**policy_kwargs, "max_horizon": dataset.longest_episode}
-    return algorithm, kwargs
-
-
 def prepare_dataset(name: str, data_dir: Path, episodes: int | None) -> Dataset:
     """
     Find a dataset in ``data_dir`` (``<name>.npz``), regenerating it there if it is missing, and count what the runs
@@ -359,8 +334,8 @@ def prepare_dataset(name: str, data_dir: Path, episodes: int | None) -> Dataset:
             f"{path} holds {len(loaded)} episodes, fewer than --dataset-episodes {episodes}: use another --data-dir, "
             "or delete the file to regenerate it"
         )
-    lengths = [len(episode["actions"]) for episode in loaded]
-    return Dataset(name, path, len(loaded), sum(lengths), max(lengths), info is not None)
+    transitions = sum(len(episode["actions"]) for episode in loaded)
+    return Dataset(name, path, len(loaded), transitions, info is not None)
 
 
 # ----------------------------------------------------------------------------------------------------------------------
@@ -401,6 +376,7 @@ def train_and_evaluate(run: Run, args: argparse.Namespace) -> list[dict[str, Any
     from sb3_gcsl.envs.ogbench import evaluate_ogbench, load_ogbench_dataset, make_ogbench_env
 
     th.set_num_threads(1)
+    algorithm, kwargs = VARIANTS[run.variant]
     folder = args.log_dir / run.name
     targets = evaluation_steps(args.gradient_steps, args.eval_at)
     done = done_steps(read_rows(args.output), run)
@@ -409,7 +385,6 @@ def train_and_evaluate(run: Run, args: argparse.Namespace) -> list[dict[str, Any
         return []
     folder.mkdir(parents=True, exist_ok=True)
     env = make_ogbench_env(run.dataset.name)
-    algorithm, kwargs = variant_kwargs(run.variant, run.dataset, env.spec.max_episode_steps)
     episodes: list[dict[str, Any]] | None = None
     model: GCSL | None = None
     with_data = False  # whether the model's replay buffer holds the dataset
@@ -445,7 +420,7 @@ def train_and_evaluate(run: Run, args: argparse.Namespace) -> list[dict[str, Any
                     buffer_size = max(run.dataset.transitions, env.spec.max_episode_steps)
                     model = algorithm(
                         "MultiInputPolicy", env, buffer_size=buffer_size, batch_size=run.batch_size, seed=run.seed,
-                        device="cpu", **kwargs,
+                        device="cpu", **copy.deepcopy(kwargs),
                     )  # fmt: skip
                     at, train_seconds, with_data = 0, 0.0, False
             if not with_data:

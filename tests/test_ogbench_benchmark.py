@@ -146,18 +146,3 @@ def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], 
     assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "\nold\n" not in text
     assert "| dataset | steps | gcsl-paper |" in text and "| variant | seeds | 5 steps | 10 steps |" in text
     assert "| `gcsl-paper` | 1 | " in text
-
-
-def test_horizon_conditioned_variants_take_the_longest_episode_as_max_horizon(tmp_path: Path):
-    """A dataset of 200-step episodes and an env time limit of 1,000: the horizon input never exceeds 200."""
-    short = ogbench_offline.Dataset("pointmaze-medium-stitch-v0", tmp_path / "d.npz", 5, 1000, 200, True)
-    for variant in ("time-varying", "time-varying-5bins", "relabel-discount", "wgcsl"):
-        _, kwargs = ogbench_offline.variant_kwargs(variant, short, 1000)
-        assert kwargs["policy_kwargs"]["max_horizon"] == 200, variant
-    _, kwargs = ogbench_offline.variant_kwargs("time-varying-5bins", short, 1000)
-    assert kwargs["policy_kwargs"]["n_bins"] == 5
-    assert "policy_kwargs" not in ogbench_offline.VARIANTS["time-varying"][1]  # the table's entry stays as it is
-    for variant in ("gcsl-paper", "gcbc"):  # time-invariant: no horizon input
-        assert "max_horizon" not in ogbench_offline.variant_kwargs(variant, short, 1000)[1]["policy_kwargs"]
-    long = ogbench_offline.Dataset("pointmaze-medium-navigate-v0", tmp_path / "d.npz", 5, 5000, 1000, True)
-    assert ogbench_offline.variant_kwargs("time-varying", long, 1000)[1] == {}  # the env's time limit, as before
