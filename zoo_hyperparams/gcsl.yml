@@ -58,7 +58,8 @@ PointMaze_UMaze-v3: &gcsl-point-maze
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
-# Measured at this budget (docs/robotics.md): 0.14 success, seed 0 (WGCSL, wgcsl.yml: 0.77 +- 0.10, seeds 0-2).
+# Measured at this budget (docs/robotics.md): 0.11 +- 0.04 success, seeds 0-2 (WGCSL, wgcsl.yml: 0.77 +- 0.10,
+# seeds 0-2).
 PointMaze_Medium-v3:
   <<: *gcsl-point-maze
   n_timesteps: !!float 2e5

@@ -43,7 +43,7 @@ PointMaze_UMaze-v3: &wgcsl-point-maze
 
 # The same in the medium maze (600-step episodes: gamma = 1 - 1/600), at the budget of docs/robotics.md's runs.
 # Measured: 0.77 +- 0.10 success, seeds 0-2 (0.68, 0.90, 0.72), in 1,705 to 2,273 CPU seconds (TD3 + SB3 HER, seeds
-# 0-2: 0.63 +- 0.14 in 4,528 to 5,536 s; GCSL's defaults, seed 0: 0.14).
+# 0-2: 0.63 +- 0.14 in 4,528 to 5,536 s; GCSL's defaults: 0.11 +- 0.04).
 PointMaze_Medium-v3:
   <<: *wgcsl-point-maze
   n_timesteps: !!float 2e5
