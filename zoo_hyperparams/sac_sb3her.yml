@@ -19,7 +19,8 @@ FetchPush-v4:
   monitor_kwargs: "dict(info_keywords=('is_success',))"
   normalize: "dict(norm_obs=True, norm_reward=False)"
 
-# Not run yet
+# Measured at this budget (docs/robotics.md): 1.00 success, seed 0 only, in 2,943 CPU seconds (1.18x to 1.47x
+# TD3 + HER's)
 PointMaze_UMaze-v3: &sac-sb3-her-point-maze
   n_timesteps: !!float 1e5
   policy: MultiInputPolicy
