@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from common import REPO, RESULTS_DIR, markdown_table, plot_over_seeds, save_figure, seeds_cell, write_between_markers
 from figure3 import ALGOS, METHODS, ROBOTICS_ENVS
+from matplotlib.lines import Line2D
 
 BEGIN, END = "<!-- robotics-table:begin -->", "<!-- robotics-table:end -->"
 REFERENCE = "td3_sb3her"  # the row the training times are compared with
@@ -71,11 +72,9 @@ def plot(results: pd.DataFrame, path: Path) -> None:
         ax.set_ylabel("success rate (50 greedy episodes)")
         ax.set_ylim(0, 1)
         ax.grid(alpha=0.3)
-    # one legend for all panels, right of them
-    handles = {}
-    for ax in axes[0]:
-        handles.update(zip(*reversed(ax.get_legend_handles_labels()), strict=True))
-    fig.legend(handles.values(), handles.keys(), loc="center right", fontsize=7)
+    # one legend for all panels, right of them: one entry per row (the seeds per env are in the tables)
+    handles = [Line2D([], [], color=colors[algo], marker="o", markersize=3) for algo in shown]
+    fig.legend(handles, [label(algo) for algo in shown], loc="center right", fontsize=7)
     fig.tight_layout(rect=(0, 0, 1 - 2.9 / fig.get_figwidth(), 1))
     save_figure(fig, path)
 
