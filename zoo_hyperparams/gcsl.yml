@@ -42,8 +42,8 @@ FetchReach-v4: &gcsl-defaults
   learning_starts: 1000
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
-# Not run at this budget. At 2e5 (docs/robotics.md): 0.08 +- 0.04 success, seeds 0-1, level with the random
-# policy (0.07 +- 0.04) and with TD3 + HER (0.04, seed 0, where GCSL's seed 0 has 0.04 too).
+# Not run at this budget. At 2e5 (docs/robotics.md): 0.08 +- 0.03 success, seeds 0-2, each seed's value that of the
+# zero action (a puck left where it starts), as TD3 + HER's (0.08 +- 0.04, seeds 0-1).
 FetchPush-v4:
   <<: *gcsl-defaults
   n_timesteps: !!float 1e6

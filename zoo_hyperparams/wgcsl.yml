@@ -49,8 +49,8 @@ PointMaze_Medium-v3:
   n_timesteps: !!float 2e5
 
 # gcsl.yml's FetchPush entry (the library's defaults) with WGCSL's weights (gamma = 1 - 1/50) and half the gradient
-# steps, as in the mazes, at gcsl.yml's 1e6. Not run at 1e6; at 2e5 (docs/robotics.md): 0.08 +- 0.04 success,
-# seeds 0-1, level with the random policy (0.07 +- 0.04) and with GCSL (0.08 +- 0.04).
+# steps, as in the mazes, at gcsl.yml's 1e6. Not run at 1e6; at 2e5 (docs/robotics.md): 0.08 +- 0.03 success,
+# seeds 0-2, each seed's value that of the zero action (a puck left where it starts), as GCSL's (0.08 +- 0.03).
 FetchPush-v4:
   n_timesteps: !!float 1e6
   policy: MultiInputPolicy
