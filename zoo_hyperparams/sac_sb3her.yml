@@ -35,6 +35,7 @@ PointMaze_UMaze-v3: &sac-sb3-her-point-maze
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
+# Measured at this budget (docs/robotics.md): 0.80 success, seed 0 only, in 6,592 CPU seconds (1.34x TD3 + HER's mean)
 PointMaze_Medium-v3:
   <<: *sac-sb3-her-point-maze
   n_timesteps: !!float 2e5
