@@ -10,6 +10,10 @@ these tests' settings and evaluation at 4,000 steps, seeds 0-3:
 Uniformly random actions reach 0.012 (500 episodes).
 """
 
+import subprocess
+import sys
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -18,7 +22,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from sb3_gcsl import GCSL
 from sb3_gcsl.common.evaluation import evaluate_goal_policy
 
-RANDOM_POLICY_SUCCESS = 0.012
+ROOT = Path(__file__).resolve().parents[1]
 
 
 class RandomPolicy:
@@ -85,3 +89,29 @@ def test_gcsl_reaches_goals_from_images():
     env.action_space.seed(0)
     random_result = evaluate_goal_policy(RandomPolicy(env.action_space), env, n_eval_episodes=400)
     assert random_result["success_rate"] < 0.06 < result["success_rate"] / 2.5
+
+
+def test_the_shipped_point_maze_entry_reaches_goals(tmp_path, robotics_envs):
+    """
+    ``zoo_hyperparams/wgcsl.yml``'s PointMaze_UMaze-v3 entry, the configuration docs/robotics.md ships for the small
+    maze, trained with the zoo for 10,000 env steps (a tenth of its budget) and evaluated with the benchmark's protocol
+    (``benchmarks/common.py``'s ``evaluate_model``: 50 greedy episodes on the seed's fixed goals). Measured with this
+    test's command and evaluation, seeds 0-2: 0.74, 0.86, 0.88 (the benchmark's 1e5 runs at their 10k checkpoints:
+    0.78, 0.82, 0.80). On the same goals the zero action reaches 0.00 and uniformly random actions 0.02 to 0.10
+    (``benchmarks/results/reference_policies.csv``). The threshold 0.6 keeps a margin under the worst seed.
+    """
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from common import evaluate_model
+
+    from sb3_gcsl import WGCSL
+
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "wgcsl", "--env", "PointMaze_UMaze-v3", "--gym-packages",
+        "sb3_gcsl.envs", "gymnasium_robotics", "--num-threads", "1", "-conf", str(ROOT / "zoo_hyperparams" / "wgcsl.yml"),
+        "-n", "10000", "--seed", "0", "--eval-freq", "-1",
+    ]  # fmt: skip
+    result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=900)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    model = WGCSL.load(tmp_path / "logs" / "wgcsl" / "PointMaze_UMaze-v3_1" / "PointMaze_UMaze-v3.zip")
+    assert model.num_timesteps == 10_000
+    assert evaluate_model(model, "PointMaze_UMaze-v3", seed=0, n_eval_episodes=50)["success_rate"] >= 0.6
