@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from stable_baselines3.common.env_util import make_vec_env
 
-from sb3_gcsl import GCSL
+from sb3_gcsl import GCSL, WGCSL
 from sb3_gcsl.common.evaluation import evaluate_goal_policy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,8 +102,6 @@ def test_the_shipped_point_maze_entry_reaches_goals(tmp_path, robotics_envs):
     """
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from common import evaluate_model
-
-    from sb3_gcsl import WGCSL
 
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "wgcsl", "--env", "PointMaze_UMaze-v3", "--gym-packages",
