@@ -7,8 +7,9 @@ over seeds (line) and the standard deviation (shaded), in ``docs/figures/robotic
 ``docs/robotics.md`` the text between ``<!-- robotics-table:begin -->`` and ``<!-- robotics-table:end -->`` is
 replaced by, per env, two tables (success rate and final distance at every evaluation, mean +- std over seeds) with
 each row's training CPU time to its last evaluation (per seed, where recorded) and the ratio of its mean to TD3 +
-HER's. CPU time, not wall-clock: the runs share 2 cores with each other and with other work, which stretches their
-wall-clock times by different amounts. Only the runs of each (row, env)'s largest budget are used::
+HER's at the same env steps (a row with a smaller budget is compared with TD3 + HER's time to that budget). CPU time,
+not wall-clock: the runs share 2 cores with each other and with other work, which stretches their wall-clock times by
+different amounts. Only the runs of each (row, env)'s largest budget are used::
 
     python benchmarks/plot_robotics.py
 """
@@ -83,11 +84,12 @@ def env_tables(runs: pd.DataFrame) -> str:
     """
     :param runs: the selected rows of one env
     :return: its Markdown tables: success rate, then final distance, at every evaluation (mean +- std over seeds, or
-        the value of a single seed), with the training CPU time to the last evaluation
+        the value of a single seed), with the training CPU time to the last evaluation and its ratio to TD3 + HER's
+        time to the same env steps
     """
     steps = sorted(runs["timesteps"].unique())
     last = runs[runs["timesteps"] == runs["budget"]]
-    reference = last.loc[last["algo"] == REFERENCE, "cpu_seconds"].dropna()
+    reference = runs[runs["algo"] == REFERENCE]
     sections = []
     for metric, name, digits in (("success_rate", "success rate", 2), ("final_distance", "final distance", 3)):
         header = ["row", "seeds", *(f"{step / 1000:g}k" for step in steps)]
@@ -103,7 +105,9 @@ def env_tables(runs: pd.DataFrame) -> str:
             if metric == "success_rate":
                 times = last.loc[last["algo"] == algo, "cpu_seconds"].dropna()
                 cells.append(", ".join(f"{time:,.0f}" for time in times) if len(times) else "-")
-                ratio = times.mean() / reference.mean() if len(times) and len(reference) else None
+                # TD3 + HER's CPU time to this row's budget
+                anchor = reference.loc[reference["timesteps"] == algo_runs["budget"].max(), "cpu_seconds"].dropna()
+                ratio = times.mean() / anchor.mean() if len(times) and len(anchor) else None
                 cells.append(f"{ratio:.2f}" if ratio is not None else "-")
             rows.append(dict(zip(header, cells, strict=True)))
         sections.append(f"{name.capitalize()} at each evaluation:\n\n{markdown_table(rows, header)}")

@@ -26,6 +26,7 @@ def test_tables_replace_the_marked_text_and_compare_times(tmp_path):
     rows = _rows("gcsl", 0, [0.2, 0.4], 100) + _rows("gcsl", 1, [0.4, 0.6], 140)
     rows += _rows("td3_sb3her", 0, [0.0, 0.8], 480) + _rows("gcsl", 0, [0.1], 10, budget=10_000)  # a smaller budget
     rows += _rows("gcsl_5bins", 0, [0.1, 0.3], None)  # a run of code that did not record its CPU time
+    rows += _rows("sac_sb3her", 0, [0.5], 60, budget=10_000)  # a row run to half the budget only
     csv, doc, figure = tmp_path / "robotics.csv", tmp_path / "robotics.md", tmp_path / "robotics.png"
     pd.DataFrame(rows).to_csv(csv, index=False)
     doc.write_text(f"intro\n\n{plot_robotics.BEGIN}\nold table\n{plot_robotics.END}\n\nafter\n")
@@ -36,6 +37,8 @@ def test_tables_replace_the_marked_text_and_compare_times(tmp_path):
     assert "| GCSL | 2 | 0.30 ± 0.10 | 0.50 ± 0.10 | 100, 140 | 0.25 |" in text
     assert "| TD3 + SB3 HER | 1 | 0.00 | 0.80 | 480 | 1.00 |" in text
     assert "| GCSL, 5 bins | 1 | 0.10 | 0.30 | - | - |" in text
+    # compared with TD3's 240 s to the same 10,000 steps, not its 480 s to 20,000
+    assert "| SAC + SB3 HER | 1 | 0.50 | - | 60 | 0.25 |" in text
     assert "| GCSL | 2 | 0.700 ± 0.100 | 0.500 ± 0.100 |" in text  # final distances
     assert figure.stat().st_size > 0
     # rerun: the same text, markers kept once
