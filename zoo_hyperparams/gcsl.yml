@@ -43,7 +43,7 @@ FetchReach-v4: &gcsl-defaults
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
 # Not run at this budget. At 2e5 (docs/robotics.md): 0.08 +- 0.03 success, seeds 0-2, each seed's value that of the
-# zero action (a puck left where it starts), as TD3 + HER's (0.08 +- 0.04, seeds 0-1).
+# zero action (a puck left where it starts), as TD3 + HER's (0.08 +- 0.03, seeds 0-2).
 FetchPush-v4:
   <<: *gcsl-defaults
   n_timesteps: !!float 1e6

@@ -37,7 +37,7 @@ FetchReach-v4: &td3-sb3-her-fetch
   gamma: 0.95
   normalize: "dict(norm_obs=True, norm_reward=False)"
 
-# Not run at this budget. At 2e5 (docs/robotics.md): 0.08 +- 0.04 success, seeds 0-1 (4,302 and 4,653 CPU seconds),
+# Not run at this budget. At 2e5 (docs/robotics.md): 0.08 +- 0.03 success, seeds 0-2 (4,302, 4,653, 3,726 CPU seconds),
 # each seed's value that of the zero action (a puck left where it starts), as GCSL's (0.08 +- 0.03, seeds 0-2).
 FetchPush-v4:
   <<: *td3-sb3-her-fetch
