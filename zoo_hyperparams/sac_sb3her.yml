@@ -5,8 +5,8 @@
 # coefficient learned, target entropy -dim(A), tau 0.005, one gradient step per env step), so that the two
 # off-policy baselines differ only in the algorithm.
 
-# Not run at this budget. At 1e5 (docs/robotics.md): 0.04 success, seed 0 only, the zero action's (a puck left where
-# it starts) at every evaluation, as GCSL's and TD3 + HER's at 2e5
+# Not run at this budget. At 2e5 (docs/robotics.md): 0.04 success, seed 0 only (5,539 CPU seconds), the zero action's
+# (a puck left where it starts), as GCSL's and TD3 + HER's
 FetchPush-v4:
   n_timesteps: !!float 1e6
   policy: MultiInputPolicy
