@@ -45,6 +45,8 @@ from common import (
 )
 from resumable_train import checkpoint_path, train_resumably
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 STATE_ROOT = REPO / "logs" / "ablation"
 FIELDS = ("env", "variant", "seed", "timesteps", "eval_timesteps", "success_rate", "final_distance", "wall_seconds")
 
@@ -214,11 +216,13 @@ def run(env_id: str, variant: str, seed: int, timesteps: int, eval_freq: int, st
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="GoalFourRooms-v0")
-    parser.add_argument("--seeds", type=int, default=3, help="number of seeds: FIRST_SEED, ..., FIRST_SEED + N - 1")
-    parser.add_argument("--first-seed", type=int, default=0)
-    parser.add_argument("--timesteps", type=int, default=50_000)
-    parser.add_argument("--eval-freq", type=int, default=10_000)
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument(
+        "--seeds", type=non_negative_int, default=3, help="number of seeds: FIRST_SEED, ..., FIRST_SEED + N - 1"
+    )
+    parser.add_argument("--first-seed", type=non_negative_int, default=0)
+    parser.add_argument("--timesteps", type=positive_int, default=50_000)
+    parser.add_argument("--eval-freq", type=positive_int, default=10_000)
+    parser.add_argument("--jobs", type=positive_int, default=2)
     parser.add_argument(
         "--variants", nargs="+", default=["greedy (authors' code)"], choices=[*VARIANTS, "figure7"], metavar="VARIANT"
     )

@@ -22,6 +22,8 @@ from typing import Any
 import numpy as np
 from common import evaluate_model, load_checkpoint, print_table
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 
 class ActionRecorder:
     """
@@ -79,8 +81,8 @@ def main() -> None:
     parser.add_argument("checkpoints", type=Path, nargs="+", help="model .zip files (in step order if numbered)")
     parser.add_argument("--algo", required=True, help="zoo algorithm name of the checkpoints (td3, gcsl, ...)")
     parser.add_argument("--env", required=True, help="env id they were trained on")
-    parser.add_argument("--seed", type=int, default=0, help="their training seed (selects the evaluation goals)")
-    parser.add_argument("--episodes", type=int, default=50, help="greedy episodes per checkpoint")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="their training seed (selects the evaluation goals)")
+    parser.add_argument("--episodes", type=positive_int, default=50, help="greedy episodes per checkpoint")
     args = parser.parse_args()
 
     paths = sorted(args.checkpoints, key=checkpoint_step)

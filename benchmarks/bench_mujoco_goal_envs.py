@@ -16,6 +16,7 @@ import argparse
 import gymnasium as gym
 from common import policy_success_rate, steps_per_second
 
+from sb3_gcsl.common.validation import positive_int
 from sb3_gcsl.envs import GOAL_ENV_HORIZON  # importing sb3_gcsl.envs registers the ids
 from sb3_gcsl.envs.scripted import FourRoomsScriptedPolicy, PusherScriptedPolicy, ScriptedGoalPolicy
 
@@ -27,8 +28,8 @@ CONTROLLERS: dict[str, ScriptedGoalPolicy] = {
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    parser.add_argument("--episodes", type=int, default=200, help="episodes per success rate")
-    parser.add_argument("--steps", type=int, default=20_000, help="steps per speed measurement")
+    parser.add_argument("--episodes", type=positive_int, default=200, help="episodes per success rate")
+    parser.add_argument("--steps", type=positive_int, default=20_000, help="steps per speed measurement")
     args = parser.parse_args()
 
     print("| env | random success | scripted success | raw steps/s | gym.make steps/s |")

@@ -33,6 +33,8 @@ import numpy as np
 from common import RESULTS_DIR, load_checkpoint, make_eval_env, print_table, write_csv
 from success_by_goal import cell_distances, free_cells, maze_cell
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 GCSL_ALGOS = ("gcsl", "wgcsl")
 TD3_NOISE_STD = 0.2  # noise_std of zoo_hyperparams/td3_sb3her.yml
 COLUMNS = ("algo", "run", "steps", "episodes", "cells", "cells per episode", "area", "farthest", "reached", "success")
@@ -169,10 +171,10 @@ def main() -> None:
         help="a zoo algorithm name and its checkpoints (.zip); repeat for more algorithms",
     )  # fmt: skip
     parser.add_argument("--env", default="PointMaze_UMaze-v3", help="the models' env (a PointMaze id)")
-    parser.add_argument("--seed", type=int, default=0, help="training seed (starts and goals)")
-    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="training seed (starts and goals)")
+    parser.add_argument("--episodes", type=positive_int, default=20)
     parser.add_argument("--noise-std", type=float, default=TD3_NOISE_STD, help="TD3's action noise")
-    parser.add_argument("--squares", type=int, default=4, help="squares per cell side for the area column")
+    parser.add_argument("--squares", type=positive_int, default=4, help="squares per cell side for the area column")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "pointmaze_coverage.csv")
     args = parser.parse_args()
     if any(len(run) < 2 for run in args.run):

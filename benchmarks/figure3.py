@@ -84,6 +84,8 @@ from common import (
     zoo_train_command,
 )
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 
 @dataclass(frozen=True)
 class Method:
@@ -450,21 +452,21 @@ def run_on_ray(runs: list[Run], args: argparse.Namespace, log_folder: Path) -> I
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seeds", type=int, default=3, help="number of seeds per (algo, env): 0, 1, ..., N - 1")
+    parser.add_argument("--seeds", type=non_negative_int, default=3, help="number of seeds per (algo, env): 0, 1, ..., N - 1")
     parser.add_argument(
         "--first-seed",
-        type=int,
+        type=non_negative_int,
         default=0,
         help="seeds FIRST, ..., FIRST + N - 1 (to split seeds between commands)",
     )
-    parser.add_argument("--timesteps", type=int, help="budget of every run (default: the files' n_timesteps)")
-    parser.add_argument("--eval-freq", type=int, default=DEFAULT_EVAL_FREQ, help="evaluate every this many env steps")
-    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="greedy episodes per evaluation")
+    parser.add_argument("--timesteps", type=positive_int, help="budget of every run (default: the files' n_timesteps)")
+    parser.add_argument("--eval-freq", type=positive_int, default=DEFAULT_EVAL_FREQ, help="evaluate every this many env steps")
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES, help="greedy episodes per evaluation")
     parser.add_argument(
         "--algos", nargs="+", default=list(FIGURE3_ALGOS), choices=ALGOS, help="rows (default: Figure 3's four)"
     )
     parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS + ROBOTICS_ENVS)
-    parser.add_argument("--jobs", type=int, default=1, help="runs trained in parallel (one thread each)")
+    parser.add_argument("--jobs", type=positive_int, default=1, help="runs trained in parallel (one thread each)")
     parser.add_argument("--ray-address", help="run on this Ray cluster ('auto', 'HOST:6379', 'ray://HOST:10001')")
     parser.add_argument("--log-folder", type=Path, default=REPO / "logs" / "figure3", help="zoo logs (git-ignored)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "summary.csv")

@@ -94,6 +94,8 @@ from common import (
 )
 from resumable_train import checkpoint_path, train_resumably
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 # Image env -> the state task whose hyperparameter file entries (and budget) it uses
 STATE_TASKS = {
     "GoalFourRoomsImage-v0": "GoalFourRooms-v0",
@@ -251,15 +253,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=list(STATE_TASKS))
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    parser.add_argument("--timesteps", type=int, help="env steps of every run (default: the paper's budget of each env)")
-    parser.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations")
-    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
-    parser.add_argument("--gcsl-buffer-size", type=int, default=GCSL_BUFFER_SIZE, help="GCSL's replay capacity")
-    parser.add_argument("--td3-buffer-size", type=int, default=TD3_BUFFER_SIZE, help="TD3-HER's replay capacity")
-    parser.add_argument("--batch-size", type=int, help="minibatch size (default 256; smaller for smoke tests)")
-    parser.add_argument("--net-arch", nargs="+", type=int, help="hidden layers (default 400 300; smaller for smoke tests)")
-    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
+    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0, 1, 2])
+    parser.add_argument(
+        "--timesteps", type=positive_int, help="env steps of every run (default: the paper's budget of each env)"
+    )
+    parser.add_argument("--eval-freq", type=positive_int, default=10_000, help="env steps between evaluations")
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES)
+    parser.add_argument("--gcsl-buffer-size", type=positive_int, default=GCSL_BUFFER_SIZE, help="GCSL's replay capacity")
+    parser.add_argument("--td3-buffer-size", type=positive_int, default=TD3_BUFFER_SIZE, help="TD3-HER's replay capacity")
+    parser.add_argument("--batch-size", type=positive_int, help="minibatch size (default 256; smaller for smoke tests)")
+    parser.add_argument(
+        "--net-arch", nargs="+", type=positive_int, help="hidden layers (default 400 300; smaller for smoke tests)"
+    )
+    parser.add_argument("--jobs", type=positive_int, default=1, help="runs at a time (one process and thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure4.csv")
     parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")
     parser.add_argument(

@@ -72,6 +72,8 @@ from common import (
 )
 from resumable_train import checkpoint_path, train_resumably
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 ENV_ID = "GoalPusher-v0"
 METHODS = ("gcsl", "gcsl_demos", "td3", "td3_demos", "gcsl_demos_random", "td3_l2", "td3_demos_l2")
 DEFAULT_METHODS = METHODS[:4]
@@ -238,16 +240,18 @@ def expert_rows(seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), choices=METHODS)
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    parser.add_argument("--timesteps", type=int, default=100_000, help="online env steps per run")
-    parser.add_argument("--eval-freq", type=int, default=10_000)
-    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
-    parser.add_argument("--demos", type=int, default=200, help="expert episodes (the paper: 200)")
-    parser.add_argument("--pretrain-steps", type=int, default=5_000, help="gradient steps of each initialisation phase")
+    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0, 1, 2])
+    parser.add_argument("--timesteps", type=positive_int, default=100_000, help="online env steps per run")
+    parser.add_argument("--eval-freq", type=positive_int, default=10_000)
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES)
+    parser.add_argument("--demos", type=positive_int, default=200, help="expert episodes (the paper: 200)")
+    parser.add_argument(
+        "--pretrain-steps", type=positive_int, default=5_000, help="gradient steps of each initialisation phase"
+    )
     parser.add_argument(
         "--action-penalty", type=float, default=0.05, help="weight of the action penalty of td3_l2 and td3_demos_l2"
     )
-    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
+    parser.add_argument("--jobs", type=positive_int, default=1, help="runs at a time (one process and thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "figure6.csv")
     parser.add_argument("--state-dir", type=Path, default=STATE_ROOT, help="the runs' checkpoints and resume points")
     args = parser.parse_args()

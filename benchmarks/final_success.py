@@ -17,6 +17,8 @@ from pathlib import Path
 import pandas as pd
 from common import EVAL_EPISODES, RESULTS_DIR, mean_std, print_table
 
+from sb3_gcsl.common.validation import positive_int
+
 
 def wilson_interval(successes: float, n: int, z: float = 1.96) -> tuple[float, float]:
     """
@@ -59,11 +61,11 @@ def summarize(name: str, runs: pd.DataFrame, last: int, eval_episodes: int) -> d
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", required=True)
-    parser.add_argument("--budget", type=int, required=True, help="the runs' budget (env steps)")
+    parser.add_argument("--budget", type=positive_int, required=True, help="the runs' budget (env steps)")
     parser.add_argument("--figure3", nargs="*", default=[], help="algos of summary.csv (figure3.py's rows)")
     parser.add_argument("--variants", nargs="*", default=[], help="variants of variants.csv (ablation.py's rows)")
-    parser.add_argument("--last", type=int, default=3, help="evaluations averaged at the end of each run")
-    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES, help="episodes per evaluation")
+    parser.add_argument("--last", type=positive_int, default=3, help="evaluations averaged at the end of each run")
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES, help="episodes per evaluation")
     parser.add_argument("--summary", type=Path, default=RESULTS_DIR / "summary.csv")
     parser.add_argument("--variants-csv", type=Path, default=RESULTS_DIR / "variants.csv")
     args = parser.parse_args()

@@ -32,6 +32,7 @@ from common import RESULTS_DIR, machine_info, median, print_table, write_csv
 
 import sb3_gcsl.envs  # noqa: F401  (registers the goal envs)
 from sb3_gcsl import GCSL
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 
 def make_models(env_id: str, warmup: int, seed: int) -> dict[str, GCSL]:
@@ -106,11 +107,11 @@ def time_rounds(models: dict[str, GCSL], rounds: int, gradient_steps: int, act_c
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument("--env", default="PointMaze_UMaze-v3", help="goal env id")
-    parser.add_argument("--rounds", type=int, default=30, help="timed rounds")
-    parser.add_argument("--gradient-steps", type=int, default=25, help="gradient steps per train window")
-    parser.add_argument("--act-calls", type=int, default=50, help="calls per act and env-step window")
-    parser.add_argument("--warmup", type=int, default=1500, help="env steps collected first")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--rounds", type=positive_int, default=30, help="timed rounds")
+    parser.add_argument("--gradient-steps", type=positive_int, default=25, help="gradient steps per train window")
+    parser.add_argument("--act-calls", type=positive_int, default=50, help="calls per act and env-step window")
+    parser.add_argument("--warmup", type=positive_int, default=1500, help="env steps collected first")
+    parser.add_argument("--seed", type=non_negative_int, default=0)
     parser.add_argument("--output", default="horizon_cost_fixed_data.csv", help="CSV file name in benchmarks/results/")
     args = parser.parse_args()
 

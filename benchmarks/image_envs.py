@@ -18,6 +18,7 @@ import gymnasium as gym
 from common import RESULTS_DIR, machine_info, median, print_table, write_csv
 
 import sb3_gcsl.envs  # noqa: F401
+from sb3_gcsl.common.validation import positive_int
 
 PAIRS = {
     "GoalFourRoomsImage-v0": "GoalFourRooms-v0",
@@ -47,8 +48,8 @@ def time_steps(env: gym.Env, n_steps: int) -> tuple[float, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    parser.add_argument("--steps", type=int, default=500, help="steps per env and round")
-    parser.add_argument("--rounds", type=int, default=5, help="alternating rounds")
+    parser.add_argument("--steps", type=positive_int, default=500, help="steps per env and round")
+    parser.add_argument("--rounds", type=positive_int, default=5, help="alternating rounds")
     args = parser.parse_args()
     print(machine_info())
     rows = []

@@ -37,6 +37,7 @@ from throughput import git_commit
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.memory import keep_freed_memory
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 COLUMNS = (
     "learner", "env", "batch_size", "malloc", "cpu_ms", "user_ms", "system_ms", "wall_ms", "speedup", "rounds",
@@ -94,13 +95,13 @@ def worker(args: argparse.Namespace) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="GoalFourRoomsImage-v0", help="image env")
-    parser.add_argument("--batch-sizes", nargs="+", type=int, default=[256, 64])
-    parser.add_argument("--gradient-steps", type=int, default=4, help="gradient steps per timed call (images)")
-    parser.add_argument("--state-gradient-steps", type=int, default=200, help="gradient steps per timed call (state)")
-    parser.add_argument("--rounds", type=int, default=5, help="timed calls per case and worker")
-    parser.add_argument("--repeats", type=int, default=2, help="workers per kind and setting")
-    parser.add_argument("--buffer-size", type=int, default=2_000, help="replay capacity of each image model")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--batch-sizes", nargs="+", type=positive_int, default=[256, 64])
+    parser.add_argument("--gradient-steps", type=positive_int, default=4, help="gradient steps per timed call (images)")
+    parser.add_argument("--state-gradient-steps", type=positive_int, default=200, help="gradient steps per timed call (state)")
+    parser.add_argument("--rounds", type=positive_int, default=5, help="timed calls per case and worker")
+    parser.add_argument("--repeats", type=positive_int, default=2, help="workers per kind and setting")
+    parser.add_argument("--buffer-size", type=positive_int, default=2_000, help="replay capacity of each image model")
+    parser.add_argument("--seed", type=non_negative_int, default=0)
     parser.add_argument("--output", default=str(RESULTS_DIR / "image_malloc.csv"))
     parser.add_argument("--worker", nargs=2, metavar=("KIND", "SETTING"), help=argparse.SUPPRESS)
     args = parser.parse_args()

@@ -49,6 +49,7 @@ import sb3_gcsl.envs  # noqa: F401  (registers the image envs)
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.torch_layers import GoalImageExtractor
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 IMAGE_ENVS = ("GoalFourRoomsImage-v0", "GoalPusherImage-v0", "GoalLunarLanderImage-v0", "GoalLunarLanderContinuousImage-v0")
 NET_ARCH = [400, 300]
@@ -186,15 +187,17 @@ def benchmark_envs(args: argparse.Namespace) -> list[dict]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="GoalFourRoomsImage-v0", help="image env of the training benchmark")
-    parser.add_argument("--batch-sizes", nargs="+", type=int, default=[256, 64])
-    parser.add_argument("--gradient-steps", type=int, default=4, help="gradient steps per timed call")
-    parser.add_argument("--rounds", type=int, default=6, help="timed calls per learner and batch size")
-    parser.add_argument("--buffer-size", type=int, default=5_000, help="replay capacity of each model, in transitions")
-    parser.add_argument("--fill-episodes", type=int, default=10, help="random episodes in each buffer before timing")
-    parser.add_argument("--env-steps", type=int, default=200, help="steps per env and round")
-    parser.add_argument("--env-rounds", type=int, default=3, help="alternating rounds of the env benchmark")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
+    parser.add_argument("--batch-sizes", nargs="+", type=positive_int, default=[256, 64])
+    parser.add_argument("--gradient-steps", type=positive_int, default=4, help="gradient steps per timed call")
+    parser.add_argument("--rounds", type=positive_int, default=6, help="timed calls per learner and batch size")
+    parser.add_argument(
+        "--buffer-size", type=positive_int, default=5_000, help="replay capacity of each model, in transitions"
+    )
+    parser.add_argument("--fill-episodes", type=positive_int, default=10, help="random episodes in each buffer before timing")
+    parser.add_argument("--env-steps", type=positive_int, default=200, help="steps per env and round")
+    parser.add_argument("--env-rounds", type=positive_int, default=3, help="alternating rounds of the env benchmark")
+    parser.add_argument("--seed", type=non_negative_int, default=0)
+    parser.add_argument("--threads", type=positive_int, default=1, help="torch intra-op threads")
     parser.add_argument("--output", default=str(RESULTS_DIR / "image_throughput.csv"))
     args = parser.parse_args()
 

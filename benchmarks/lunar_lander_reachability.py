@@ -8,6 +8,7 @@ import argparse
 import gymnasium as gym
 from common import policy_success_rate, steps_per_second
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 from sb3_gcsl.envs import GOAL_ENV_HORIZON  # importing sb3_gcsl.envs registers the ids
 from sb3_gcsl.envs.scripted import LunarLanderScriptedPolicy
 
@@ -16,9 +17,9 @@ ENV_IDS = ("GoalLunarLander-v0", "GoalLunarLanderContinuous-v0")
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--episodes", type=int, default=200)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--timing-steps", type=int, default=5000)
+    parser.add_argument("--episodes", type=positive_int, default=200)
+    parser.add_argument("--seed", type=non_negative_int, default=0)
+    parser.add_argument("--timing-steps", type=positive_int, default=5000)
     args = parser.parse_args()
     print("| env | random success | scripted success | env steps/s |")
     print("| --- | --- | --- | --- |")

@@ -35,6 +35,7 @@ from stable_baselines3.common.buffers import BaseBuffer
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer
+from sb3_gcsl.common.validation import positive_int
 
 EPISODE_LENGTH = 50
 BATCH_SIZE = 256
@@ -238,9 +239,11 @@ def sampling_rows(sizes: list[int], repeats: int, case: str = "FetchPush-v4") ->
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[10_000, 1_000_000], help="stored transitions")
-    parser.add_argument("--repeats", type=int, default=200, help="timed batches per buffer and size")
-    parser.add_argument("--check-size", type=int, default=100_000, help="transitions filled for the tracemalloc check")
+    parser.add_argument("--sizes", type=positive_int, nargs="+", default=[10_000, 1_000_000], help="stored transitions")
+    parser.add_argument("--repeats", type=positive_int, default=200, help="timed batches per buffer and size")
+    parser.add_argument(
+        "--check-size", type=positive_int, default=100_000, help="transitions filled for the tracemalloc check"
+    )
     args = parser.parse_args()
 
     print(machine_info())

@@ -43,6 +43,8 @@ from common import (
     zoo_model_kwargs,
 )
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "FetchReach-v4")
 KINDS = ("expert", "noisy-expert", "random")
 COLUMNS = ("env", "data", "episodes", "seed", "budget", "steps", "success_rate", "final_distance", "wall_seconds")
@@ -113,14 +115,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS)
     parser.add_argument("--kinds", nargs="+", default=list(KINDS), choices=KINDS)
-    parser.add_argument("--episodes", nargs="+", type=int, default=[200, 1000], help="dataset sizes")
+    parser.add_argument("--episodes", nargs="+", type=positive_int, default=[200, 1000], help="dataset sizes")
     parser.add_argument("--noise", type=float, default=0.3, help="action noise of noisy-expert")
-    parser.add_argument("--gradient-steps", type=int, default=20_000, help="offline gradient steps = online env steps")
-    parser.add_argument("--eval-freq", type=int, default=5_000)
-    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--gradient-steps", type=positive_int, default=20_000, help="offline gradient steps")
+    parser.add_argument("--eval-freq", type=positive_int, default=5_000)
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES)
+    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0, 1, 2])
     parser.add_argument("--no-online", action="store_true", help="skip the online baseline")
-    parser.add_argument("--jobs", type=int, default=1, help="runs at a time (one process and thread each)")
+    parser.add_argument("--jobs", type=positive_int, default=1, help="runs at a time (one process and thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "offline.csv")
     args = parser.parse_args()
 

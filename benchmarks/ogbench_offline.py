@@ -94,6 +94,7 @@ from common import (
 )
 
 from sb3_gcsl import GCSL, WGCSL
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 DATASETS = (
     "pointmaze-medium-navigate-v0",
@@ -494,29 +495,21 @@ def summary_rows(rows: list[dict[str, str]], runs: Sequence[Run], gradient_steps
     return table
 
 
-def positive(text: str) -> int:
-    """argparse type: an int >= 1 (``5e4`` allowed)"""
-    value = int(float(text))
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
-    return value
-
-
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """:return: the command line's arguments"""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--datasets", nargs="+", default=list(DATASETS), help="OGBench dataset names")
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    parser.add_argument("--gradient-steps", type=positive, default=50_000, help="per run (OGBench: 1M)")
-    parser.add_argument("--batch-size", type=positive, default=256, help="(OGBench: 1024)")
-    parser.add_argument("--eval-at", nargs="+", type=positive, default=[10_000, 25_000, 50_000], help="evaluation steps")
-    parser.add_argument("--eval-episodes", type=positive, default=EVAL_EPISODES, help="per task, at the last step")
-    parser.add_argument("--curve-episodes", type=positive, default=10, help="per task, at the earlier steps")
-    parser.add_argument("--dataset-episodes", type=positive, help="use the first N episodes (default: all)")
+    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0, 1, 2])
+    parser.add_argument("--gradient-steps", type=positive_int, default=50_000, help="per run (OGBench: 1M)")
+    parser.add_argument("--batch-size", type=positive_int, default=256, help="(OGBench: 1024)")
+    parser.add_argument("--eval-at", nargs="+", type=positive_int, default=[10_000, 25_000, 50_000], help="evaluation steps")
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES, help="per task, at the last step")
+    parser.add_argument("--curve-episodes", type=positive_int, default=10, help="per task, at the earlier steps")
+    parser.add_argument("--dataset-episodes", type=positive_int, help="use the first N episodes (default: all)")
     parser.add_argument("--data-dir", type=Path, default=LOG_ROOT / "data", help="the datasets (<name>.npz)")
     parser.add_argument("--log-dir", type=Path, default=LOG_ROOT, help="the runs' checkpoints")
-    parser.add_argument("--jobs", type=positive, default=1, help="runs at a time (one process and torch thread each)")
+    parser.add_argument("--jobs", type=positive_int, default=1, help="runs at a time (one process and torch thread each)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "ogbench.csv")
     return parser.parse_args(argv)
 

@@ -31,6 +31,8 @@ import pandas as pd
 from common import REPO, RESULTS_DIR, load_hyperparams, save_figure, seed_count, warmup_overrides
 from figure3 import ALGOS, DEFAULT_EVAL_FREQ, ENVS, METHODS, SUMMARY_COLUMNS, Run, run_folder, zoo_command
 
+from sb3_gcsl.common.validation import positive_int
+
 LABELS = {name: method.label for name, method in METHODS.items()}
 # One colour per algorithm, the same in every panel (matplotlib's default cycle, in ALGOS' order)
 COLORS = {algo: f"C{index}" for index, algo in enumerate(ALGOS)}
@@ -235,7 +237,7 @@ def main() -> None:
     parser.add_argument("--summary", type=Path, default=RESULTS_DIR / "summary.csv")
     parser.add_argument("--figure-dir", type=Path, default=REPO / "docs" / "figures")
     parser.add_argument("--results", type=Path, default=REPO / "docs" / "RESULTS.md")
-    parser.add_argument("--budgets", type=int, nargs="+", help="only the runs of these budgets (default: all)")
+    parser.add_argument("--budgets", type=positive_int, nargs="+", help="only the runs of these budgets (default: all)")
     parser.add_argument("--tag", help="write the section and figures named TAG (default: the first section)")
     args = parser.parse_args()
 

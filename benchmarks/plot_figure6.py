@@ -22,6 +22,8 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from common import REPO, RESULTS_DIR, print_table, save_figure, seed_count
 
+from sb3_gcsl.common.validation import positive_int
+
 LABELS = {
     "gcsl": "GCSL",
     "gcsl_demos": "GCSL + demonstrations",
@@ -123,9 +125,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "figure6.csv")
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "figure6.png")
-    parser.add_argument("--budget", type=int, help="the runs' env steps (default: the largest in the CSV)")
+    parser.add_argument("--budget", type=positive_int, help="the runs' env steps (default: the largest in the CSV)")
     parser.add_argument("--per-seed", action="store_true", help="also print every run's success at every evaluation")
-    parser.add_argument("--steps", type=int, nargs="+", default=[10_000, 30_000, 50_000, 100_000], help="table columns")
+    parser.add_argument(
+        "--steps", type=positive_int, nargs="+", default=[10_000, 30_000, 50_000, 100_000], help="table columns"
+    )
     args = parser.parse_args()
     results = pd.read_csv(args.csv)
     budget = args.budget or results["budget"].max()

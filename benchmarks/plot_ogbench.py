@@ -26,6 +26,8 @@ import pandas as pd
 from common import REPO, RESULTS_DIR, markdown_table, plot_over_seeds, save_figure, seeds_cell, write_between_markers
 from ogbench_offline import DATASETS, PUBLISHED_GCBC, PUBLISHED_METHODS, PUBLISHED_SOURCE, VARIANTS, published_cell
 
+from sb3_gcsl.common.validation import positive_int
+
 # The table's column of each published method
 PUBLISHED_LABELS = {method: f"OGBench {method} (%)" for method in PUBLISHED_METHODS}
 BEGIN, END = "<!-- ogbench-results:begin -->", "<!-- ogbench-results:end -->"
@@ -161,7 +163,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "ogbench.csv")
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "ogbench.png")
     parser.add_argument("--doc", type=Path, default=REPO / "docs" / "ogbench.md", help="the page for the tables")
-    parser.add_argument("--batch-size", type=int, help="the runs' batch size (default: the largest in the CSV)")
+    parser.add_argument("--batch-size", type=positive_int, help="the runs' batch size (default: the largest in the CSV)")
     args = parser.parse_args(argv)
     results = select(pd.read_csv(args.csv), args.batch_size)
     if results.empty:

@@ -20,6 +20,8 @@ import numpy as np
 from common import EVAL_EPISODES, RESULTS_DIR, make_eval_env, mean_std, print_table, write_csv
 from gymnasium import spaces
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 ENVS = (
     "GoalFourRooms-v0",
     "GoalPusher-v0",
@@ -88,8 +90,8 @@ def evaluate(env_id: str, kind: str, seed: int, n_eval_episodes: int) -> dict[st
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=list(ENVS))
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
+    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0, 1, 2])
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES)
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "reference_policies.csv")
     args = parser.parse_args()
 

@@ -43,6 +43,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
+from sb3_gcsl.common.validation import positive_int
+
 STATE_FILE, FINAL_FILE = "state.json", "final.json"
 CHECKPOINT_DIR = "checkpoints"
 
@@ -324,8 +326,8 @@ def main() -> None:
         usage="%(prog)s STATE_DIR --eval-freq N [--resume-freq N] -- RL_ZOO3_TRAIN_ARGS...",
     )
     parser.add_argument("state_dir", type=Path, help="the run's resume points, checkpoints and final.json")
-    parser.add_argument("--eval-freq", type=int, required=True, help="env steps between evaluation checkpoints")
-    parser.add_argument("--resume-freq", type=int, help="env steps between resume points (default: --eval-freq)")
+    parser.add_argument("--eval-freq", type=positive_int, required=True, help="env steps between evaluation checkpoints")
+    parser.add_argument("--resume-freq", type=positive_int, help="env steps between resume points (default: --eval-freq)")
     parser.add_argument(
         "--started-at", type=float, help="when the launcher started this process (epoch seconds; default: now)"
     )

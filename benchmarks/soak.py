@@ -21,6 +21,7 @@ from common import REPO, RESULTS_DIR, register_test_envs, save_figure, write_csv
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_gcsl import GCSL
+from sb3_gcsl.common.validation import positive_int
 
 COLUMNS = ("step", "seconds", "rss_mib", "buffer_full")
 
@@ -93,9 +94,9 @@ def plot(rows: list[tuple[int, float, float, bool]], buffer_size: int, path: Pat
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=1_000_000)
-    parser.add_argument("--buffer-size", type=int, default=100_000)
-    parser.add_argument("--every", type=int, default=10_000, help="RSS recording period in steps")
+    parser.add_argument("--steps", type=positive_int, default=1_000_000)
+    parser.add_argument("--buffer-size", type=positive_int, default=100_000)
+    parser.add_argument("--every", type=positive_int, default=10_000, help="RSS recording period in steps")
     parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "soak_rss.csv")
     parser.add_argument("--png", type=Path, default=REPO / "docs/figures/soak_rss.png")
     args = parser.parse_args()

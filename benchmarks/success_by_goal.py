@@ -32,6 +32,8 @@ from typing import Any
 import numpy as np
 from common import make_eval_env, print_table
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 ROOMS = ("bottom-left (start)", "bottom-right", "top-left", "top-right")
 LANDER_GOALS = ("landed", "hovering")
 # PointMaze groups: (name, fewest cells between the start's and the goal's cell), in order. Start and goal cells differ
@@ -177,8 +179,8 @@ def main() -> None:
     parser.add_argument("models", nargs="+", type=Path, help="saved models (.zip)")
     parser.add_argument("--env", default="GoalFourRooms-v0", choices=list(GROUPS), help="the models' env")
     parser.add_argument("--algo", default="gcsl", help="zoo algorithm name of the models")
-    parser.add_argument("--seed", type=int, default=0, help="training seed (evaluation goals)")
-    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="training seed (evaluation goals)")
+    parser.add_argument("--episodes", type=positive_int, default=200)
     parser.add_argument("--sampled", action="store_true", help="also evaluate with actions sampled from the policy")
     parser.add_argument("--labels", nargs="+", help="a name for each model in the table (default: the file names)")
     args = parser.parse_args()

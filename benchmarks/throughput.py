@@ -36,6 +36,7 @@ from torch.nn import functional as F
 
 import sb3_gcsl.envs  # noqa: F401  (registers the goal envs)
 from sb3_gcsl import GCSL
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 NET_ARCH = [400, 300]
 BATCH_SIZE = 256
@@ -251,12 +252,14 @@ def git_commit() -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument("--envs", nargs="+", default=["GoalFourRooms-v0", "GoalPusher-v0"], help="env ids")
-    parser.add_argument("--steps", type=int, default=500, help="env steps per timed window")
-    parser.add_argument("--repeats", type=int, default=6, help="timed windows per learner")
-    parser.add_argument("--learning-starts", type=int, default=1000, help="env steps before training")
-    parser.add_argument("--warmup", type=int, default=1500, help="untimed env steps first (more than learning starts)")
-    parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
-    parser.add_argument("--seed", type=int, default=0, help="seed of every learner")
+    parser.add_argument("--steps", type=positive_int, default=500, help="env steps per timed window")
+    parser.add_argument("--repeats", type=positive_int, default=6, help="timed windows per learner")
+    parser.add_argument("--learning-starts", type=positive_int, default=1000, help="env steps before training")
+    parser.add_argument(
+        "--warmup", type=positive_int, default=1500, help="untimed env steps first (more than learning starts)"
+    )
+    parser.add_argument("--threads", type=positive_int, default=1, help="torch intra-op threads")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="seed of every learner")
     parser.add_argument("--learners", nargs="+", help="learners timed besides GCSL (default: all): 'GCSL, time-invariant'")
     parser.add_argument("--output", default="throughput.csv", help="CSV file name in benchmarks/results/")
     parser.add_argument("--commit", help="commit of the sb3_gcsl measured, for the CSV (default: this checkout's HEAD)")

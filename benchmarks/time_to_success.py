@@ -48,6 +48,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from sb3_gcsl import GCSL
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 from sb3_gcsl.envs.wrappers import make_goal_env
 
 gym.register_envs(gymnasium_robotics)
@@ -180,11 +181,11 @@ def summarize(results: pd.DataFrame, target: float) -> list[dict[str, Any]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=["GoalFourRooms-v0", "FetchReach-v4"])
-    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--seeds", type=non_negative_int, default=3)
     parser.add_argument("--target", type=float, default=0.8)
-    parser.add_argument("--eval-freq", type=int, default=1000)
-    parser.add_argument("--eval-episodes", type=int, default=50)
-    parser.add_argument("--max-steps", type=int, default=50_000)
+    parser.add_argument("--eval-freq", type=positive_int, default=1000)
+    parser.add_argument("--eval-episodes", type=positive_int, default=50)
+    parser.add_argument("--max-steps", type=positive_int, default=50_000)
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "time_to_success.csv")
     args = parser.parse_args()
     th.set_num_threads(1)

@@ -23,6 +23,8 @@ from common import (
     zoo_train_command,
 )
 
+from sb3_gcsl.common.validation import non_negative_int, positive_int
+
 ENV_ID = "GoalFourRooms-v0"
 
 
@@ -44,10 +46,10 @@ def train(n_steps: int, timesteps: int, seed: int, log_folder: Path) -> Path:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--timesteps", type=int, default=36864, help="budget per run (a multiple of every n_steps)")
-    parser.add_argument("--n-steps", type=int, nargs="+", default=[1024, 2048, 4096])
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES)
+    parser.add_argument("--timesteps", type=positive_int, default=36864, help="budget per run (a multiple of every n_steps)")
+    parser.add_argument("--n-steps", type=positive_int, nargs="+", default=[1024, 2048, 4096])
+    parser.add_argument("--seed", type=non_negative_int, default=0)
+    parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES)
     parser.add_argument("--log-folder", type=Path, default=RESULTS_DIR.parent / "raw" / "trpo_batch_sweep")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "trpo_batch_sweep.csv")
     args = parser.parse_args()

@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 from _sb3_gcsl_zoo import PTH_NAME
+from sb3_gcsl.common.validation import positive_int
 
 
 def startup_seconds(python: str) -> float:
@@ -28,7 +29,7 @@ def startup_seconds(python: str) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--python", default=sys.executable, help="interpreter of an environment with sb3-gcsl installed")
-    parser.add_argument("--runs", type=int, default=200, help="runs per variant")
+    parser.add_argument("--runs", type=positive_int, default=200, help="runs per variant")
     args = parser.parse_args()
 
     list_site_dirs = "import site; print('\\n'.join(site.getsitepackages()))"

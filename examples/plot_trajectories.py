@@ -11,15 +11,16 @@ import gymnasium as gym
 
 import sb3_gcsl.envs  # noqa: F401  (registers the env ids)
 from sb3_gcsl import GCSL
+from sb3_gcsl.common.validation import non_negative_int, positive_int
 from sb3_gcsl.plotting import collect_trajectories, plot_trajectories
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("env_id", nargs="?", default="GoalLunarLander-v0")
-    parser.add_argument("--timesteps", type=int, default=20_000)
-    parser.add_argument("--episodes", type=int, default=6)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--timesteps", type=positive_int, default=20_000)
+    parser.add_argument("--episodes", type=positive_int, default=6)
+    parser.add_argument("--seed", type=non_negative_int, default=0)
     parser.add_argument("--output-dir", default=os.path.join("docs", "figures"))
     parser.add_argument(
         "--load", default=None, help="plot a saved GCSL model (e.g. from python -m sb3_gcsl) instead of training"

@@ -9,9 +9,10 @@ import gymnasium as gym
 import gymnasium_robotics
 
 from sb3_gcsl import GCSL
+from sb3_gcsl.common.validation import positive_int
 
 parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-parser.add_argument("--timesteps", type=int, default=30_000, help="env steps of training")
+parser.add_argument("--timesteps", type=positive_int, default=30_000, help="env steps of training")
 args = parser.parse_args()
 
 gym.register_envs(gymnasium_robotics)

@@ -439,6 +439,16 @@ def test_train_offline_stops_when_a_callback_says_so():
     assert model._n_updates == 7
 
 
+def test_train_offline_progress_bar_counts_steps_without_the_rich_warning(capsys):
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", learning_starts=0, policy_kwargs=dict(net_arch=[16]), seed=0)
+    model.learn(40)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")  # as after a reset of the filters (pytest, python -W default)
+        model.train_offline(7, progress_bar=True)
+    assert [str(warning.message) for warning in caught if "experimental" in str(warning.message)] == []
+    assert "7/7" in capsys.readouterr().out
+
+
 def test_train_offline_errors():
     model = GCSL("MultiInputPolicy", "PointGoal-v0", **SMALL)
     with pytest.raises(RuntimeError, match=r"call model\.add_demonstrations"):

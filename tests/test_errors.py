@@ -5,6 +5,7 @@ import re
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO, TD3
 from stable_baselines3.common.buffers import ReplayBuffer
@@ -233,12 +234,24 @@ def test_load_replay_buffer_of_wrong_file(files, name, error, message):
         model.load_replay_buffer(files.get(name, files["notes.txt"].with_name(name)))
 
 
-@pytest.mark.parametrize("total_timesteps, error", [(-5, ValueError), (0, ValueError), (2.5, TypeError)])
-def test_learn_refuses_a_budget_that_is_not_a_positive_int(total_timesteps, error):
+@pytest.mark.parametrize("total_timesteps, error", [(-5, ValueError), (2.5, TypeError)])
+def test_learn_refuses_a_budget_that_is_not_an_int_at_least_0(total_timesteps, error):
     model = GCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(net_arch=[16]), seed=0)
     with pytest.raises(error, match="total_timesteps must be"):
         model.learn(total_timesteps)
     assert model.num_timesteps == 0
+
+
+def test_learn_zero_trains_nothing_as_in_sb3():
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(net_arch=[16]), learning_starts=0, seed=0)
+    model.learn(0)
+    assert model.num_timesteps == 0 and model._n_updates == 0
+    model.learn(40)
+    before = [parameter.detach().clone() for parameter in model.policy.parameters()]
+    # A resumed run whose budget is spent: learn(total - num_timesteps) with nothing left
+    model.learn(0, reset_num_timesteps=False)
+    assert model.num_timesteps == 40
+    assert all(th.equal(a, b) for a, b in zip(before, model.policy.parameters(), strict=True))
 
 
 def test_mlp_policy_on_a_goal_env_names_multi_input_policy():

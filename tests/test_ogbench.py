@@ -282,6 +282,16 @@ def test_generate_command_line(tmp_path: pathlib.Path, capsys: pytest.CaptureFix
     assert "Wrote" in capsys.readouterr().out
     assert len(load_ogbench_dataset(out, env=make_ogbench_env("pointmaze-large-v0"))) == 2
 
+    # An existing file is kept unless --overwrite says otherwise; budgets take whole floats (3e0) as everywhere
+    written = out.read_bytes()
+    again = ["generate", "pointmaze-large-navigate-v0", "--out", str(out), "--episodes", "3e0", "--steps", "10"]
+    with pytest.raises(SystemExit) as exit_info:
+        sb3_ogbench.main(again)
+    assert exit_info.value.code == 2 and "exists; pass --overwrite to replace it" in capsys.readouterr().err
+    assert out.read_bytes() == written
+    sb3_ogbench.main([*again, "--overwrite"])
+    assert len(load_ogbench_dataset(out, env=make_ogbench_env("pointmaze-large-v0"))) == 3
+
 
 def test_bad_inputs(maze_dataset: pathlib.Path, tmp_path: pathlib.Path):
     with pytest.raises(FileNotFoundError, match="No OGBench dataset file"):

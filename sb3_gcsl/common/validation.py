@@ -51,7 +51,9 @@ def check_layer_sizes(name: str, value: Any, allow_none: bool = True) -> None:
 
 def _parse_int(text: str, low: int, requirement: str) -> int:
     """
-    ``int(text)`` for a command line option, or an ``argparse.ArgumentTypeError`` (argparse names the option).
+    The integer a command line option gives, or an ``argparse.ArgumentTypeError`` (argparse names the option).
+    Integers (``20000``, ``20_000``) and whole numbers in float notation (``2e4``, ``20000.0``) are accepted, so
+    that a budget is written the same way everywhere; ``2.5`` or ``1e-3`` are refused, never rounded.
 
     :param text: the option's value as typed
     :param low: smallest valid value
@@ -61,9 +63,13 @@ def _parse_int(text: str, low: int, requirement: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        value = None
+        try:
+            number = float(text)
+        except ValueError:
+            number = float("nan")
+        value = int(number) if number.is_integer() else None
     if value is None or value < low:
-        raise argparse.ArgumentTypeError(f"must be {requirement}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be {requirement} (such as 20000 or 2e4), got {text!r}")
     return value
 
 

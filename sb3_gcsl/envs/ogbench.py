@@ -57,6 +57,8 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.registration import register
 
+from sb3_gcsl.common.validation import non_negative_float, non_negative_int, positive_int
+
 __all__ = [
     "OGBENCH_ENV_STEPS",
     "DatasetRecipe",
@@ -1105,7 +1107,8 @@ def generate_dataset(
 def main(argv: Sequence[str] | None = None) -> None:
     """
     Command line: ``python -m sb3_gcsl.envs.ogbench generate <dataset-name> --out <path> [--episodes N] [--steps T]
-    [--seed S] [--noise X] [--val]`` regenerates an OGBench dataset offline (``generate_dataset``).
+    [--seed S] [--noise X] [--val] [--overwrite]`` regenerates an OGBench dataset offline (``generate_dataset``); an
+    existing file is replaced only with ``--overwrite``.
 
     :param argv: the arguments (None: the command line's)
     """
@@ -1122,15 +1125,20 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     generate.add_argument("dataset", help="dataset name, e.g. pointmaze-medium-navigate-v0 or cube-single-play-v0")
     generate.add_argument("--out", required=True, help="the .npz file to write (required)")
-    generate.add_argument("--episodes", type=int, default=None, help="number of episodes (default: OGBench's, e.g. 1000)")
-    generate.add_argument("--steps", type=int, default=None, help="rows per episode (default: OGBench's, e.g. 1001)")
-    generate.add_argument("--seed", type=int, default=0, help="random seed (default: %(default)s)")
-    generate.add_argument("--noise", type=float, default=None, help="action noise level (default: OGBench's, 0.5 or 0.1)")
+    generate.add_argument("--episodes", type=positive_int, help="number of episodes (default: OGBench's, e.g. 1000)")
+    generate.add_argument("--steps", type=positive_int, help="rows per episode (default: OGBench's, e.g. 1001)")
+    generate.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default: %(default)s)")
+    generate.add_argument("--noise", type=non_negative_float, help="action noise level (default: OGBench's, 0.5 or 0.1)")
     generate.add_argument("--val", action="store_true", help="also write <out>-val.npz with episodes // 10 episodes")
+    generate.add_argument("--overwrite", action="store_true", help="replace the files if they exist (default: refuse)")
     args = parser.parse_args(argv)
+    out = pathlib.Path(args.out).expanduser()
+    existing = [path for path in (out, out.with_name(out.stem + "-val.npz"))[: 1 + args.val] if path.exists()]
+    if existing and not args.overwrite:
+        generate.error(f"{existing[0]} exists; pass --overwrite to replace it, or choose another --out.")
     start = time.perf_counter()
     try:
-        path = generate_dataset(args.dataset, args.out, args.episodes, args.steps, args.seed, args.noise, args.val, verbose=1)
+        path = generate_dataset(args.dataset, out, args.episodes, args.steps, args.seed, args.noise, args.val, verbose=1)
     except ValueError as error:
         generate.error(str(error))
     print(f"Wrote {path} in {time.perf_counter() - start:.1f} s")

@@ -421,8 +421,8 @@ class GCSL(OffPolicyAlgorithm):
         reset_num_timesteps: bool = True,
         progress_bar: bool = False,
     ) -> SelfGCSL:
-        # SB3 returns at once for a budget below 1 and accepts floats: say so instead
-        check_int("total_timesteps", total_timesteps, low=1)
+        # As in SB3, a budget of 0 trains nothing (a resumed run whose budget is spent); floats are refused
+        check_int("total_timesteps", total_timesteps, low=0)
         return super().learn(
             total_timesteps=total_timesteps,
             callback=callback,
@@ -661,9 +661,13 @@ class _GradientStepProgressBar(ProgressBarCallback):
     """SB3's progress bar, counting gradient steps."""
 
     def _on_training_start(self) -> None:
+        from tqdm import TqdmExperimentalWarning
         from tqdm.rich import tqdm
 
-        self.pbar = tqdm(total=self.locals["gradient_steps"])
+        # SB3 silences this warning with a filter at import, which a reset of the filters (pytest, -W) undoes
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TqdmExperimentalWarning)
+            self.pbar = tqdm(total=self.locals["gradient_steps"])
 
     def _on_step(self) -> bool:
         self.pbar.update(1)
