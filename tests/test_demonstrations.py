@@ -566,7 +566,8 @@ def test_command_refuses_invalid_numbers(option, value, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["--env", "GoalFourRooms-v0", "--kinds", "random", option, value])
     assert exit_info.value.code == 2
-    assert f"argument {option}: must be {message}, got {value!r}" in capsys.readouterr().err
+    error = capsys.readouterr().err
+    assert f"argument {option}: must be {message}" in error and f"got {value!r}" in error
     assert minari.list_local_datasets() == {}
 
 

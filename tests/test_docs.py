@@ -58,15 +58,15 @@ SMALL_BUDGET = {
     "python -m sb3_gcsl": ["--timesteps", "300", "--eval-episodes", "2"],
     "python -m rl_zoo3.train": ["-n", "200", "--eval-freq", "-1", "--num-threads", "1"],
     "python -m rl_zoo3.enjoy": ["-n", "100", "--num-threads", "1"],
-    "python examples/": ["--timesteps", "200"],
     # docs/zoo.md's registration by hand, a wrapper around rl_zoo3.train
     "python train_gcsl.py": ["-n", "200", "--eval-freq", "-1", "--num-threads", "1"],
 }
 OPTIMIZE_BUDGET = ["--n-trials", "2", "--n-timesteps", "100", "--eval-episodes", "2"]
 
-# Arguments of each script in examples/ for a small run
+# Arguments of each script in examples/ for a small run; None: the script is a README snippet, run with the README's
+# python blocks (test_readme_snippets_are_the_examples checks that they are the same code)
 EXAMPLE_ARGS = {
-    "quickstart.py": ["--timesteps", "100"],
+    "quickstart.py": None,
     "plot_trajectories.py": ["GoalFourRooms-v0", "--timesteps", "200", "--episodes", "2", "--output-dir", "figures"],
 }
 
@@ -213,6 +213,17 @@ def test_every_example_has_small_run_arguments():
     assert sorted(EXAMPLE_ARGS) == [example.name for example in EXAMPLES]
 
 
-@pytest.mark.parametrize("example", EXAMPLES, ids=lambda path: path.name)
+def test_readme_snippets_are_the_examples():
+    readme_code = [block["code"] for block in code_blocks(ROOT / "README.md") if block["language"] == "python"]
+    for name in (name for name, args in EXAMPLE_ARGS.items() if args is None):
+        source = (ROOT / "examples" / name).read_text()
+        # The example is the snippet, after its module docstring
+        code = source.split('"""\n\n', 1)[1].rstrip("\n")
+        assert code in readme_code, f"examples/{name} is not the code of a README python block"
+
+
+@pytest.mark.parametrize(
+    "example", [path for path in EXAMPLES if EXAMPLE_ARGS[path.name] is not None], ids=lambda path: path.name
+)
 def test_example_runs(example, tmp_path):
     run([sys.executable, str(example), *EXAMPLE_ARGS[example.name]], tmp_path, example.name)

@@ -1,14 +1,12 @@
 # WGCSL (sb3_gcsl.WGCSL, docs/wgcsl.md) for the RL Baselines3 Zoo:
 # python -m rl_zoo3.train --algo wgcsl --env ENV_ID -conf zoo_hyperparams/wgcsl.yml
-# (add --gym-packages sb3_gcsl.envs for the Goal* envs, --gym-packages gymnasium_robotics for Fetch).
+# (add --gym-packages sb3_gcsl.envs for the Goal* envs, --gym-packages gymnasium_robotics for Fetch and PointMaze).
 #
-# GCSL's paper settings (gcsl.yml) plus WGCSL's weights with the defaults of the WGCSL authors' code: gamma = 1 - 1/T
-# (0.98 for these 50-step episodes), the discounted relabeling weight gamma^h, clip(exp(A), 0, 10), the best-advantage
-# filter (percentile step 0.15 up to 80, weight 0.05 below it). The policy is the paper's time-invariant one, as in
-# gcsl.yml's paper entries and in the runs quoted here. Measured against GCSL with the time-invariant policy, seed 0
-# (docs/RESULTS.md, "WGCSL's weights against plain GCSL"): better on FetchReach-v4 (1.00 against 0.58 at 2e4 steps) and
-# GoalFourRooms-v0 (0.76 against 0.66 at 4e4), worse on GoalPusher-v0 (0.30 against 0.66) and
-# GoalLunarLanderContinuous-v0 (0.06 against 0.48), so it is an option, not a default.
+# Every entry has WGCSL's weights with the defaults of the WGCSL authors' code: gamma = 1 - 1/T, the discounted
+# relabeling weight gamma^h, clip(exp(A), 0, 10), the best-advantage filter (percentile step 0.15 up to 80, weight 0.05
+# below it). The policy differs by entry: GoalFourRooms-v0 and FetchReach-v4 use GCSL's paper settings (gcsl.yml's
+# paper entries: the time-invariant policy); PointMaze and FetchPush use the library's defaults (the time-varying
+# policy) with one gradient step per 2 env steps. Results: docs/wgcsl.md and docs/robotics.md.
 
 GoalFourRooms-v0: &wgcsl-paper
   n_timesteps: !!float 2e5
