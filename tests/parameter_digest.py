@@ -14,8 +14,8 @@ import torch as th
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sb3_gcsl import GCSL, WGCSL  # noqa: E402
-from tests import goal_envs  # noqa: E402, F401  (registers PointGoal-v0)
+from sb3_gcsl import GCSL, WGCSL
+from tests import goal_envs  # noqa: F401  (registers PointGoal-v0)
 
 COMMON = dict(learning_starts=50, random_exploration_steps=100, batch_size=32, seed=0)
 CONFIGURATIONS = {
