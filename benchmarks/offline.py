@@ -66,7 +66,8 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
     from stable_baselines3.common.callbacks import BaseCallback
 
     from sb3_gcsl import GCSL
-    from sb3_gcsl.demonstrations import OfflineEnv, rollout_episodes
+    from sb3_gcsl.common.datasets import OfflineEnv
+    from sb3_gcsl.demonstrations import rollout_episodes
     from sb3_gcsl.envs.scripted import FetchReachScriptedPolicy, FourRoomsScriptedPolicy, PusherScriptedPolicy
     from sb3_gcsl.envs.wrappers import make_goal_env
 

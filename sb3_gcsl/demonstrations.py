@@ -1,9 +1,8 @@
 """
 The command that records datasets of the paper's envs for GCSL (paper Section 5.4), and the functions behind it:
 ``rollout_episodes`` runs a policy for whole episodes, ``record_dataset`` writes them as a local Minari dataset.
-Reading datasets and checking episodes is :mod:`sb3_gcsl.common.datasets` (its names are also importable from here, as
-before it moved); learning from them is ``GCSL.add_demonstrations`` and ``GCSL.train_offline``. See
-``docs/demonstrations.md``.
+Reading datasets, checking episodes and ``OfflineEnv`` are in :mod:`sb3_gcsl.common.datasets`; learning from them is
+``GCSL.add_demonstrations`` and ``GCSL.train_offline``. See ``docs/demonstrations.md``.
 
 Command line (writes the datasets under ``--datasets-path`` or ``MINARI_DATASETS_PATH``, by default
 ``~/.minari/datasets``)::
@@ -21,28 +20,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from sb3_gcsl.common.datasets import (
-    ACTION_BOUND_TOLERANCE,
-    BIN_MATCH_TOLERANCE,
-    BinMapping,
-    OfflineEnv,
-    import_minari,
-    map_actions_to_bins,
-    prepare_episodes,
-)
+from sb3_gcsl.common.datasets import import_minari
 from sb3_gcsl.common.validation import non_negative_float, non_negative_int, positive_int
 
 if TYPE_CHECKING:
     from minari import MinariDataset
 
 __all__ = [
-    "ACTION_BOUND_TOLERANCE",
-    "BIN_MATCH_TOLERANCE",
-    "BinMapping",
-    "OfflineEnv",
     "main",
-    "map_actions_to_bins",
-    "prepare_episodes",
     "record_dataset",
     "rollout_episodes",
 ]

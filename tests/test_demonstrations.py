@@ -15,8 +15,9 @@ from stable_baselines3.common.logger import configure
 
 import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
 from sb3_gcsl import GCSL, GCSLReplayBuffer
+from sb3_gcsl.common.datasets import OfflineEnv, map_actions_to_bins
 from sb3_gcsl.common.evaluation import GoalEvalCallback, evaluate_goal_policy
-from sb3_gcsl.demonstrations import OfflineEnv, main, map_actions_to_bins, record_dataset, rollout_episodes
+from sb3_gcsl.demonstrations import main, record_dataset, rollout_episodes
 from sb3_gcsl.envs.scripted import FourRoomsScriptedPolicy
 
 minari = pytest.importorskip("minari")

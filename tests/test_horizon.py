@@ -1,5 +1,8 @@
 """Time-varying (horizon-conditioned) policies: the remaining horizon in training and acting."""
 
+import json
+import zipfile
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -129,3 +132,18 @@ def test_thermometer_horizon_encoding(tmp_path):
     assert np.array_equal(model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0])
     with pytest.raises(ValueError, match="horizon_encoding must be one of"):
         GCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(horizon_conditioned=True, horizon_encoding="onehot"))
+
+
+@pytest.mark.parametrize("time_limit, conditioned", [(True, True), (False, False)])
+def test_the_horizon_input_is_decided_at_construction_and_saved(time_limit, conditioned, tmp_path, capsys):
+    env = gym.make("PointGoal-v0") if time_limit else PointGoalEnv()
+    model = GCSL("MultiInputPolicy", env, verbose=1, **small_gcsl_kwargs())
+    assert model.policy.horizon_conditioned is conditioned and model.horizon == (20 if time_limit else None)
+    assert ("Time-varying policy" if conditioned else "Time-invariant policy") in capsys.readouterr().out
+    model.save(tmp_path / "model")
+    with zipfile.ZipFile(tmp_path / "model.zip") as archive:
+        saved = json.loads(archive.read("data"))["policy_kwargs"]
+    assert f'"horizon_conditioned": {str(conditioned).lower()}' in json.dumps(saved)
+    # Loaded with the other kind of env (a time limit added or taken away), the model keeps its inputs
+    other = PointGoalEnv() if time_limit else gym.make("PointGoal-v0")
+    assert GCSL.load(tmp_path / "model", env=other).policy.horizon_conditioned is conditioned

@@ -82,10 +82,17 @@ def test_each_module_imports_alone():
     assert result.returncode == 0, result.stderr[-3000:]
 
 
-def test_old_import_paths():
-    from sb3_gcsl.demonstrations import OfflineEnv, map_actions_to_bins, prepare_episodes  # noqa: F401
-    from sb3_gcsl.gcsl.policies import GCSLPolicy
-    from sb3_gcsl.policies import GCSLPolicy as MovedPolicy
-    from sb3_gcsl.policies import MultiInputPolicy
+def test_the_library_imports_neither_the_lab_nor_the_tests():
+    roots = set()
+    for path in _modules().values():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                roots.update(alias.name.split(".")[0] for alias in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                roots.add(node.module.split(".")[0])
+    assert not roots & {"benchmarks", "tests"}
 
-    assert MovedPolicy is GCSLPolicy is MultiInputPolicy is sb3_gcsl.GCSLPolicy
+
+def test_no_library_file_is_over_600_lines():
+    lengths = {str(path.relative_to(PACKAGE)): len(path.read_text().splitlines()) for path in _modules().values()}
+    assert {name: n for name, n in lengths.items() if n > 600} == {}

@@ -88,8 +88,8 @@ class SpacesOnly(gym.Env):
 
 
 def test_module_needs_no_ogbench_to_import(monkeypatch: pytest.MonkeyPatch, maze_dataset: pathlib.Path):
-    tree = ast.parse(pathlib.Path(sb3_ogbench.__file__).read_text())
-    top_level = [node for node in tree.body if isinstance(node, (ast.Import, ast.ImportFrom))]
+    trees = [ast.parse(path.read_text()) for path in pathlib.Path(sb3_ogbench.__file__).parent.glob("*.py")]
+    top_level = [node for tree in trees for node in tree.body if isinstance(node, (ast.Import, ast.ImportFrom))]
     names = [alias.name for node in top_level for alias in node.names] + [
         node.module for node in top_level if isinstance(node, ast.ImportFrom)
     ]

@@ -1,10 +1,6 @@
 import io
-import json
 import pathlib
-import pickle
-import time
 import warnings
-import zipfile
 from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
@@ -12,11 +8,10 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ProgressBarCallback
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.save_util import load_from_pkl
 from stable_baselines3.common.type_aliases import (
     GymEnv,
     MaybeCallback,
@@ -25,16 +20,17 @@ from stable_baselines3.common.type_aliases import (
     TrainFreq,
     TrainFrequencyUnit,
 )
-from stable_baselines3.common.utils import configure_logger
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer, GCSLReplayBufferSamples
 from sb3_gcsl.common.datasets import BIN_MATCH_TOLERANCE, prepare_episodes
 from sb3_gcsl.common.horizon import DEFAULT_HORIZON, EpisodeStepCounter, time_limit
-from sb3_gcsl.common.save_util import atomic_destination
+from sb3_gcsl.common.offline import offline_training_loop
+from sb3_gcsl.common.save_util import atomic_destination, check_model_file, load_gcsl_replay_buffer
 from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
 from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
-from sb3_gcsl.common.validation import check_int, is_int, is_real
+from sb3_gcsl.common.validation import check_int
+from sb3_gcsl.gcsl.hyperparameters import check_hyperparameters, check_train_freq
 from sb3_gcsl.gcsl.policies import GCSLPolicy, MultiInputPolicy
 
 SelfGCSL = TypeVar("SelfGCSL", bound="GCSL")
@@ -138,7 +134,7 @@ class GCSL(OffPolicyAlgorithm):
                 f'achieved_goal, desired_goal), so use {type(self).__name__}("MultiInputPolicy", env), or pass a '
                 "GCSLPolicy subclass."
             )
-        _check_hyperparameters(
+        check_hyperparameters(
             learning_rate, buffer_size, learning_starts, batch_size, gradient_steps, random_exploration_steps,
             exploration_alpha, exploration_epsilon, replay_buffer_class,
         )  # fmt: skip
@@ -178,18 +174,43 @@ class GCSL(OffPolicyAlgorithm):
         self._default_train_freq = train_freq is None
 
         if self.env is not None:
-            horizon = time_limit(self.env)
             self._resolve_train_freq()
-            if horizon is not None and self.buffer_size < horizon * self.n_envs:
+            if self.horizon is not None and self.buffer_size < self.horizon * self.n_envs:
                 raise ValueError(
-                    f"buffer_size={self.buffer_size} cannot hold one episode ({horizon} steps) of each of the "
-                    f"{self.n_envs} envs; use at least {horizon * self.n_envs}."
+                    f"buffer_size={self.buffer_size} cannot hold one episode ({self.horizon} steps) of each of the "
+                    f"{self.n_envs} envs; use at least {self.horizon * self.n_envs}."
                 )
-            if self.policy_kwargs.get("max_horizon") is None and horizon is not None:
-                self.policy_kwargs["max_horizon"] = horizon
             self._skip_duplicate_image()
+        self._resolve_horizon_input()
         if _init_setup_model:
             self._setup_model()
+
+    @property
+    def horizon(self) -> int | None:
+        """
+        T, the episode length: the time limit (``TimeLimit``) of the env's first sub-env, None without an env or
+        without a time limit. GCSL reads T only here: the time-varying policy's default ``max_horizon``, the smallest
+        buffer, the default ``train_freq`` with several envs, the episodes of ``collect_rollouts`` and WGCSL's gamma.
+        """
+        return None if self.env is None else time_limit(self.env)
+
+    def _resolve_horizon_input(self) -> None:
+        """
+        Decide at construction whether the policy is time-varying, and save it in ``policy_kwargs``: ``max_horizon``
+        defaults to T, and ``horizon_conditioned`` to whether there is one, so that a loaded model keeps its inputs
+        whatever env it is loaded with. Said at ``verbose >= 1``, since wrapping an env can change T.
+        """
+        if self.policy_kwargs.get("max_horizon") is None and self.horizon is not None:
+            self.policy_kwargs["max_horizon"] = self.horizon
+        if self.policy_kwargs.get("horizon_conditioned") is None:
+            self.policy_kwargs["horizon_conditioned"] = self.policy_kwargs.get("max_horizon") is not None
+        if self.verbose >= 1:
+            max_horizon = self.policy_kwargs.get("max_horizon")
+            print(
+                f"Time-varying policy pi(a | s, g, h), h <= {max_horizon} (the env's time limit unless max_horizon is given)"
+                if self.policy_kwargs["horizon_conditioned"]
+                else "Time-invariant policy pi(a | s, g)"
+            )
 
     def _skip_duplicate_image(self) -> None:
         """
@@ -217,25 +238,8 @@ class GCSL(OffPolicyAlgorithm):
         construction and in ``_setup_model``, hence also in ``load``, whose env may have more envs than the saved model.
         """
         if self._default_train_freq:
-            horizon = None if self.env is None else time_limit(self.env)
-            self.train_freq = (1, "episode") if self.n_envs == 1 else (horizon or DEFAULT_HORIZON, "step")
-        self._check_train_freq()
-
-    def _check_train_freq(self) -> None:
-        freq = self.train_freq if isinstance(self.train_freq, tuple) else (self.train_freq, "step")
-        # A loaded model holds SB3's TrainFreq: show it as the tuple a user passes
-        shown = (freq[0], freq[1].value) if isinstance(self.train_freq, TrainFreq) else self.train_freq
-        if not is_int(freq[0]) or freq[0] < 1:
-            raise ValueError(
-                f"train_freq={shown!r} must collect at least one step or episode between training blocks: "
-                "use None, an int n >= 1 (steps) or a tuple (n, 'step' | 'episode')."
-            )
-        if self.n_envs > 1 and str(getattr(freq[1], "value", freq[1])) == TrainFrequencyUnit.EPISODE.value:
-            raise ValueError(
-                f"train_freq={shown!r} counts episodes, which SB3 supports with one env only, but the env has "
-                f"{self.n_envs}. Use train_freq=None (one episode length of steps) or (n, 'step'); for a loaded model, "
-                "GCSL.load(path, env=env, train_freq=None)."
-            )
+            self.train_freq = (1, "episode") if self.n_envs == 1 else (self.horizon or DEFAULT_HORIZON, "step")
+        check_train_freq(self.train_freq, self.n_envs)
 
     def _setup_model(self) -> None:
         self._resolve_train_freq()
@@ -322,8 +326,8 @@ class GCSL(OffPolicyAlgorithm):
         steps_left = -(-(self._total_timesteps - self.num_timesteps) // env.num_envs)
         block = train_freq.frequency
         if train_freq.unit == TrainFrequencyUnit.EPISODE:
-            horizon = time_limit(env)
-            block = steps_left if horizon is None else block * horizon  # an episode of unknown length: SB3's collection
+            # An episode of unknown length: SB3's collection
+            block = steps_left if self.horizon is None else block * self.horizon
         if 0 < steps_left < block:
             train_freq = TrainFreq(steps_left, TrainFrequencyUnit.STEP)
         return super().collect_rollouts(env, callback, train_freq, replay_buffer, action_noise, learning_starts, log_interval)
@@ -457,11 +461,9 @@ class GCSL(OffPolicyAlgorithm):
         :param kwargs: attributes to change on the loaded model
         :return: the loaded model
         """
-        data = _check_model_file(path)
+        check_model_file(path)
         if "train_freq" in kwargs:
             kwargs["_default_train_freq"] = kwargs["train_freq"] is None
-        elif "_default_train_freq" not in data:  # saved before GCSL recorded it: keep the saved train_freq
-            kwargs["_default_train_freq"] = False
         return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
@@ -518,25 +520,7 @@ class GCSL(OffPolicyAlgorithm):
         :param truncate_last_traj: end the episodes that were running when the buffer was saved, so that they become
             shorter trajectories; ``False`` continues them, which is right only if the env continues them too
         """
-        try:
-            replay_buffer = load_from_pkl(path, self.verbose)
-        except (pickle.UnpicklingError, EOFError) as error:
-            raise ValueError(
-                f"{path} is not a replay buffer saved by save_replay_buffer (it may be truncated): {error}"
-            ) from error
-        if not isinstance(replay_buffer, GCSLReplayBuffer):
-            raise TypeError(f"{path} holds a {type(replay_buffer).__name__}, not a GCSLReplayBuffer saved by GCSL.")
-        if replay_buffer.n_envs != self.n_envs:
-            raise ValueError(
-                f"The replay buffer in {path} holds episodes of {replay_buffer.n_envs} env(s), but the model runs "
-                f"{self.n_envs}: load it into a model with {replay_buffer.n_envs} env(s)."
-            )
-        if (replay_buffer.observation_space, replay_buffer.action_space) != (self.observation_space, self.action_space):
-            raise ValueError(
-                f"The replay buffer in {path} was saved with observation space {replay_buffer.observation_space} and "
-                f"action space {replay_buffer.action_space}, but the model has {self.observation_space} and "
-                f"{self.action_space}."
-            )
+        replay_buffer = load_gcsl_replay_buffer(path, self.n_envs, self.observation_space, self.action_space, self.verbose)
         replay_buffer.env = self.env
         replay_buffer.device = self.device
         if truncate_last_traj:
@@ -609,158 +593,5 @@ class GCSL(OffPolicyAlgorithm):
                 "train_offline needs finished episodes in the replay buffer: call model.add_demonstrations(...) first."
             )
 
-        _offline_training_loop(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
+        offline_training_loop(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
         return self
-
-
-def _offline_training_loop(
-    model: GCSL,
-    gradient_steps: int,
-    batch_size: int,
-    callback: MaybeCallback,
-    log_interval: int,
-    tb_log_name: str,
-    progress_bar: bool,
-) -> None:
-    """
-    ``GCSL.train_offline``'s loop (its arguments checked): ``gradient_steps`` calls of ``model.train(1)``, each
-    followed by one ``callback.on_step()`` (whose ``locals`` hold the ``model``); the ``train/*`` values are averaged
-    over each ``log_interval`` steps and dumped with the total number of gradient steps as the x-axis.
-    """
-    if not model._custom_logger:
-        model._logger = configure_logger(model.verbose, model.tensorboard_log, tb_log_name, True)
-    callback = model._init_callback(callback)
-    if progress_bar:
-        callback = CallbackList([callback, _GradientStepProgressBar()])
-        callback.init_callback(model)
-    logger = model.logger
-    start_time = time.time()
-    sums: dict[str, float] = {}
-    n_summed = 0
-    callback.on_training_start(locals(), globals())
-    for step in range(gradient_steps):
-        model._current_progress_remaining = 1.0 - step / gradient_steps  # a learning rate schedule runs over the steps
-        model.train(gradient_steps=1, batch_size=batch_size)
-        # train() records the values of its one step: average them over the log interval, as train(n) does over n
-        for key, value in logger.name_to_value.items():
-            if key.startswith("train/") and key != "train/n_updates" and isinstance(value, (int, float)):
-                sums[key] = sums.get(key, 0.0) + value
-        n_summed += 1
-        if log_interval > 0 and (step + 1) % log_interval == 0:
-            _dump_offline_logs(model, sums, n_summed, start_time, step + 1)
-            sums, n_summed = {}, 0
-        callback.update_locals(locals())
-        if not callback.on_step():
-            break
-    if n_summed > 0:
-        _dump_offline_logs(model, sums, n_summed, start_time, step + 1)
-    callback.on_training_end()
-
-
-class _GradientStepProgressBar(ProgressBarCallback):
-    """SB3's progress bar, counting gradient steps."""
-
-    def _on_training_start(self) -> None:
-        from tqdm import TqdmExperimentalWarning
-        from tqdm.rich import tqdm
-
-        # SB3 silences this warning with a filter at import, which a reset of the filters (pytest, -W) undoes
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", TqdmExperimentalWarning)
-            self.pbar = tqdm(total=self.locals["gradient_steps"])
-
-    def _on_step(self) -> bool:
-        self.pbar.update(1)
-        return True
-
-
-def _dump_offline_logs(model: GCSL, sums: dict[str, float], n_summed: int, start_time: float, steps: int) -> None:
-    logger = model.logger
-    for key, total in sums.items():
-        logger.record(key, total / max(n_summed, 1), exclude=logger.name_to_excluded.get(key))
-    elapsed = max(time.time() - start_time, 1e-9)
-    logger.record("time/gradient_steps", steps)
-    logger.record("time/gradient_steps_per_second", int(steps / elapsed))
-    logger.record("time/time_elapsed", int(elapsed), exclude="tensorboard")
-    logger.dump(step=model._n_updates)
-
-
-def _check_model_file(path: str | pathlib.Path | io.BufferedIOBase) -> dict[str, Any]:
-    """
-    Raise a ``FileNotFoundError`` / ``ValueError`` unless ``path`` (or ``path`` + ".zip", as SB3 tries) is an intact
-    zip archive written by ``GCSL.save``. Only the JSON of the ``data`` entry is parsed: nothing is unpickled.
-
-    :param path: path or file-like object given to ``GCSL.load`` (a file-like object is read, then rewound)
-    :return: the ``data`` entry, parsed as JSON
-    """
-    source: pathlib.Path | io.BufferedIOBase = path if isinstance(path, io.BufferedIOBase) else pathlib.Path(path)
-    if isinstance(source, pathlib.Path) and not source.exists():
-        source = pathlib.Path(f"{path}.zip")
-        if not source.is_file():
-            raise FileNotFoundError(f"No GCSL model file at {path} (nor at {source}).")
-    start = source.tell() if isinstance(source, io.BufferedIOBase) else 0
-    try:
-        with zipfile.ZipFile(source) as archive:
-            damaged = archive.testzip()
-            names = archive.namelist()
-            data = json.loads(archive.read("data")) if "data" in names else {}
-    except (zipfile.BadZipFile, EOFError, ValueError) as error:  # ValueError: also invalid JSON or text
-        raise ValueError(
-            f"{path} is not a model saved by GCSL.save: not a valid zip archive ({error}). It may be truncated "
-            "(an interrupted save or copy) or another kind of file."
-        ) from error
-    finally:
-        if isinstance(source, io.BufferedIOBase):
-            source.seek(start)
-    if damaged is not None or "data" not in names or "policy.pth" not in names:
-        raise ValueError(
-            f"{path} is a damaged model archive (bad or missing entry: {damaged or 'data / policy.pth'}); it may be "
-            "truncated. Load an intact copy, or an earlier checkpoint."
-        )
-    if "random_exploration_steps" not in data:
-        policy_module = data.get("policy_class", {}).get("__module__", "an unknown module")
-        raise ValueError(
-            f"{path} was not saved by GCSL: its policy comes from {policy_module}. Load it with the algorithm "
-            "that saved it (e.g. stable_baselines3.TD3.load or PPO.load)."
-        )
-    return data
-
-
-def _check_hyperparameters(
-    learning_rate: float | Schedule,
-    buffer_size: int,
-    learning_starts: int,
-    batch_size: int,
-    gradient_steps: int,
-    random_exploration_steps: int,
-    exploration_alpha: float,
-    exploration_epsilon: float,
-    replay_buffer_class: type | None,
-) -> None:
-    """Raise a ``ValueError`` / ``TypeError`` naming the first invalid hyperparameter."""
-    for name, value, low in (
-        ("buffer_size", buffer_size, 1),
-        ("batch_size", batch_size, 1),
-        ("learning_starts", learning_starts, 0),
-        ("random_exploration_steps", random_exploration_steps, 0),
-        ("gradient_steps", gradient_steps, -1),
-    ):
-        check_int(name, value, low)
-    if not callable(learning_rate) and not (
-        isinstance(learning_rate, (int, float)) and np.isfinite(learning_rate) and learning_rate > 0
-    ):
-        raise ValueError(f"learning_rate must be a positive finite number or a schedule, got {learning_rate!r}.")
-    for name, value in (("exploration_alpha", exploration_alpha), ("exploration_epsilon", exploration_epsilon)):
-        if not is_real(value):
-            raise TypeError(f"{name} must be a number, got {value!r}.")
-    if not exploration_alpha >= 0.0:  # also rejects NaN
-        raise ValueError(
-            f"exploration_alpha must be a number >= 0 (1: sample pi itself, inf: its most likely action), "
-            f"got {exploration_alpha!r}."
-        )
-    if not 0.0 <= exploration_epsilon <= 1.0:
-        raise ValueError(f"exploration_epsilon must be a probability in [0, 1], got {exploration_epsilon!r}.")
-    if replay_buffer_class is not None and not (
-        isinstance(replay_buffer_class, type) and issubclass(replay_buffer_class, GCSLReplayBuffer)
-    ):
-        raise TypeError(f"replay_buffer_class must be GCSLReplayBuffer or a subclass, got {replay_buffer_class!r}.")

@@ -10,7 +10,7 @@ from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 from sb3_gcsl.buffers import GCSLNextSamples
-from sb3_gcsl.common.horizon import DEFAULT_HORIZON, time_limit
+from sb3_gcsl.common.horizon import DEFAULT_HORIZON
 from sb3_gcsl.gcsl.gcsl import GCSL
 from sb3_gcsl.wgcsl.policies import MultiInputPolicy, WGCSLPolicy
 
@@ -95,8 +95,7 @@ class WGCSL(GCSL):
     ):
         super().__init__(policy, env, _init_setup_model=False, **kwargs)
         if gamma is None:
-            horizon = None if self.env is None else time_limit(self.env)
-            gamma = 1.0 - 1.0 / (horizon or DEFAULT_HORIZON)
+            gamma = 1.0 - 1.0 / (self.horizon or DEFAULT_HORIZON)
         _check_wgcsl_hyperparameters(
             tau, gamma, advantage_beta, advantage_clip, best_advantage_percentile, best_advantage_percentile_step,
             filtered_weight, advantage_queue_size, distance_threshold,
