@@ -119,3 +119,13 @@ def test_readme_quick_start_gives_the_spread_over_seeds():
     # One seed's result varies with the machine: the Quick start quotes the spread over seeds
     quick_start = (ROOT / "README.md").read_text().split("## Quick start", 1)[1].split("\n## ", 1)[0]
     assert re.search(r"\d\.\d+ ± \d\.\d+", quick_start) and "--seed S" in quick_start
+
+
+# What a zoo file's comment may not say: results belong in the results CSVs and the docs' generated tables
+MEASUREMENT = re.compile(r"\+-|±|[Mm]easured|CPU s(?:econds)?\b|success(?: rate)?:? (?:of )?[01]\.\d|\b[01]\.\d+ success")
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "zoo_hyperparams").glob("*.yml")), ids=lambda path: path.name)
+def test_zoo_comments_quote_no_measurement(path):
+    comments = [line.split("#", 1)[1] for line in path.read_text().splitlines() if "#" in line]
+    assert [comment for comment in comments if MEASUREMENT.search(comment)] == []

@@ -6,10 +6,10 @@
 # Adam 5e-4, batch 256, one gradient step per env step done after each episode (the defaults train_freq=None,
 # gradient_steps=-1), a buffer of 20,000 trajectories x 50 steps, training from step 1,000, uniformly random
 # actions for the first 10,000 steps, then actions sampled from the policy, as the paper's text says (the authors'
-# code collects with the most likely action instead, exploration_alpha: .inf here; measured, that is not better:
-# docs/RESULTS.md); budgets 2e5 steps for navigation and Lunar Lander, 1e6 for pushing.
+# code collects with the most likely action instead: exploration_alpha: .inf; compared in docs/RESULTS.md); budgets
+# 2e5 steps for navigation and Lunar Lander, 1e6 for pushing.
 # The gymnasium-robotics entries use the library's defaults, which condition the policy on the remaining horizon
-# (the paper's time-varying policy) and sample actions from it: measured, both reach more goals there.
+# (the paper's time-varying policy) and sample actions from it (docs/robotics.md).
 # monitor_kwargs: rl_zoo3 logs is_success in monitor.csv only for gym.envs.robotics / panda_gym entry points.
 
 GoalFourRooms-v0: &gcsl-paper
@@ -35,33 +35,28 @@ GoalLunarLanderContinuous-v0:
   <<: *gcsl-paper
 
 # Not in the paper: the library's defaults (time-varying policy, actions sampled from it), as a user gets them.
-# FetchReach: HER agents solve it in 1e4 to 2e4 steps; so does GCSL with these defaults (docs/RESULTS.md).
+# FetchReach: HER agents solve it in 1e4 to 2e4 steps (docs/RESULTS.md has GCSL's runs).
 FetchReach-v4: &gcsl-defaults
   n_timesteps: !!float 2e4
   policy: MultiInputPolicy
   learning_starts: 1000
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
-# Not run at this budget. At 2e5 (docs/robotics.md): 0.08 +- 0.03 success, seeds 0-2, each seed's value that of the
-# zero action (a puck left where it starts), as TD3 + HER's (0.08 +- 0.03, seeds 0-2).
+# rl-zoo3's budget for its FetchPush entries (docs/robotics.md has the runs at 2e5).
 FetchPush-v4:
   <<: *gcsl-defaults
   n_timesteps: !!float 1e6
 
-# 300-step episodes (6x the paper's horizon) in a small maze: 1e5 steps, 333 episodes, the budget measured; 600-step
-# episodes in the medium maze. PointMaze reports info["success"]; the wrapper copies it to
+# 300-step episodes (6x the paper's horizon) in a small maze: 1e5 steps, 333 episodes; 600-step episodes in the
+# medium maze (docs/robotics.md). PointMaze reports info["success"]; the wrapper copies it to
 # info["is_success"] for SB3's success rates, but rl_zoo3 puts the Monitor under env_wrapper, so monitor.csv logs
 # the env's own "success".
-# Measured at this budget (docs/robotics.md, benchmarks/results/robotics.csv): 0.53 +- 0.05 success with greedy actions,
-# seeds 0-2 (0.77 +- 0.02 with actions sampled from the policy); WGCSL (zoo_hyperparams/wgcsl.yml) reaches 0.97 +- 0.02.
 PointMaze_UMaze-v3: &gcsl-point-maze
   <<: *gcsl-defaults
   n_timesteps: !!float 1e5
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
-# Measured at this budget (docs/robotics.md): 0.11 +- 0.04 success, seeds 0-2 (WGCSL, wgcsl.yml: 0.77 +- 0.10,
-# seeds 0-2).
 PointMaze_Medium-v3:
   <<: *gcsl-point-maze
   n_timesteps: !!float 2e5

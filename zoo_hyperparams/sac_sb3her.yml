@@ -5,8 +5,7 @@
 # coefficient learned, target entropy -dim(A), tau 0.005, one gradient step per env step), so that the two
 # off-policy baselines differ only in the algorithm.
 
-# Not run at this budget. At 2e5 (docs/robotics.md): 0.04 success, seed 0 only (5,539 CPU seconds), the zero action's
-# (a puck left where it starts), as GCSL's and TD3 + HER's
+# rl-zoo3's budget for its FetchPush entries (docs/robotics.md has the runs at 2e5).
 FetchPush-v4:
   n_timesteps: !!float 1e6
   policy: MultiInputPolicy
@@ -21,8 +20,6 @@ FetchPush-v4:
   monitor_kwargs: "dict(info_keywords=('is_success',))"
   normalize: "dict(norm_obs=True, norm_reward=False)"
 
-# Measured at this budget (docs/robotics.md): 1.00 success, seed 0 only, in 2,943 CPU seconds (1.18x to 1.47x
-# TD3 + HER's)
 PointMaze_UMaze-v3: &sac-sb3-her-point-maze
   n_timesteps: !!float 1e5
   policy: MultiInputPolicy
@@ -37,7 +34,6 @@ PointMaze_UMaze-v3: &sac-sb3-her-point-maze
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
-# Measured at this budget (docs/robotics.md): 0.80 success, seed 0 only, in 6,592 CPU seconds (1.34x TD3 + HER's mean)
 PointMaze_Medium-v3:
   <<: *sac-sb3-her-point-maze
   n_timesteps: !!float 2e5

@@ -31,8 +31,7 @@ GoalLunarLanderContinuous-v0:
   <<: *td3-paper-her
 
 # Fetch observations (positions and velocities in different units) need normalizing for TD3, as in rl-zoo3's own
-# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); without it its actor saturates (FetchReach-v4,
-# seed 0: success 0.00 for 20,000 steps, against 1.00 from 2,000 steps with it; docs/RESULTS.md).
+# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); without it its actor saturates (docs/RESULTS.md).
 FetchReach-v4: &td3-paper-her-fetch
   <<: *td3-paper-her
   n_timesteps: !!float 2e4

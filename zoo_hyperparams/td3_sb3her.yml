@@ -29,29 +29,25 @@ GoalLunarLanderContinuous-v0:
   <<: *td3-sb3-her
 
 # Fetch observations (positions and velocities in different units) need normalizing for TD3, as in rl-zoo3's own
-# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); without it its actor saturates (FetchReach-v4,
-# seed 0: success 0.00 for 20,000 steps, against 1.00 from 2,000 steps with it; docs/RESULTS.md).
+# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); without it its actor saturates (docs/RESULTS.md).
 FetchReach-v4: &td3-sb3-her-fetch
   <<: *td3-sb3-her
   n_timesteps: !!float 2e4
   gamma: 0.95
   normalize: "dict(norm_obs=True, norm_reward=False)"
 
-# Not run at this budget. At 2e5 (docs/robotics.md): 0.08 +- 0.03 success, seeds 0-2 (4,302, 4,653, 3,726 CPU seconds),
-# each seed's value that of the zero action (a puck left where it starts), as GCSL's (0.08 +- 0.03, seeds 0-2).
+# rl-zoo3's budget for its FetchPush entries (docs/robotics.md has the runs at 2e5).
 FetchPush-v4:
   <<: *td3-sb3-her-fetch
   n_timesteps: !!float 1e6
 
-# Measured at this budget (docs/robotics.md): 0.95 +- 0.04 success, seeds 0-2
+# The anchor of docs/robotics.md's maze comparisons, at this budget.
 PointMaze_UMaze-v3: &point-maze
   <<: *td3-sb3-her
   n_timesteps: !!float 1e5
   env_wrapper: sb3_gcsl.envs.wrappers.IsSuccessWrapper
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
-# Measured at this budget (docs/robotics.md): 0.63 +- 0.14 success, seeds 0-2 (0.68, 0.76, 0.44), in 4,528 to
-# 5,536 CPU seconds
 PointMaze_Medium-v3:
   <<: *point-maze
   n_timesteps: !!float 2e5

@@ -26,10 +26,7 @@ FetchReach-v4:
 
 # gcsl.yml's PointMaze entry (the library's defaults, the time-varying policy) with WGCSL's weights and defaults
 # (gamma = 1 - 1/300 for the 300-step episodes), and one gradient step per 2 env steps (train_freq 2, gradient_steps 1:
-# WGCSL's value network trains beside the policy). Measured at this budget (docs/robotics.md, the wgcsl_half row of
-# benchmarks/figure3.py): greedy success 0.97 +- 0.02 over seeds 0-2 (0.96, 1.00, 0.96) in 706 to 820 CPU seconds,
-# about a third of TD3 + SB3 HER's; with one gradient step per env step 0.96 +- 0.06 (seeds 0-2); GCSL's defaults
-# reach 0.53 +- 0.05 (seeds 0-2) and TD3 + SB3 HER 0.95 +- 0.04 (seeds 0-2).
+# WGCSL's value network trains beside the policy): the wgcsl_half row of docs/robotics.md.
 PointMaze_UMaze-v3: &wgcsl-point-maze
   n_timesteps: !!float 1e5
   policy: MultiInputPolicy
@@ -40,15 +37,12 @@ PointMaze_UMaze-v3: &wgcsl-point-maze
   monitor_kwargs: "dict(info_keywords=('success',))"  # the Monitor sits inside env_wrapper
 
 # The same in the medium maze (600-step episodes: gamma = 1 - 1/600), at the budget of docs/robotics.md's runs.
-# Measured: 0.77 +- 0.10 success, seeds 0-2 (0.68, 0.90, 0.72), in 1,705 to 2,273 CPU seconds (TD3 + SB3 HER, seeds
-# 0-2: 0.63 +- 0.14 in 4,528 to 5,536 s; GCSL's defaults: 0.11 +- 0.04).
 PointMaze_Medium-v3:
   <<: *wgcsl-point-maze
   n_timesteps: !!float 2e5
 
 # gcsl.yml's FetchPush entry (the library's defaults) with WGCSL's weights (gamma = 1 - 1/50) and half the gradient
-# steps, as in the mazes, at gcsl.yml's 1e6. Not run at 1e6; at 2e5 (docs/robotics.md): 0.08 +- 0.03 success,
-# seeds 0-2, each seed's value that of the zero action (a puck left where it starts), as GCSL's (0.08 +- 0.03).
+# steps, as in the mazes, at gcsl.yml's 1e6 (docs/robotics.md has the runs at 2e5).
 FetchPush-v4:
   n_timesteps: !!float 1e6
   policy: MultiInputPolicy
