@@ -1,7 +1,7 @@
 """Replay buffer that relabels stored trajectories with the states they actually reached."""
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -17,6 +17,9 @@ from sb3_gcsl.common.validation import is_int, is_real
 
 # GCSLReplayBuffer's arrays besides ``observations`` with one row per transition slot: (buffer_size, n_envs, ...)
 _TRANSITION_ARRAYS = ("actions", "next_achieved_goals", "steps_to_end")
+
+# How GCSLReplayBuffer draws a relabeled (t, h): see its ``goal_sampling`` parameter
+GOAL_SAMPLING = ("pairs", "future")
 
 
 class GCSLReplayBufferSamples(NamedTuple):
@@ -81,9 +84,11 @@ class GCSLReplayBuffer(HerReplayBuffer):
 
     It stores whole trajectories, one column per env, and relabels on the fly: a sample is a stored state s_t,
     its action a_t, a horizon h with 1 <= h <= (steps left in s_t's episode) and the goal g = achieved goal of
-    s_{t+h}. Every such (t, t+h) pair in the buffer is equally likely: the uniform distribution over the dataset
-    D of Algorithm 1 (for fixed-length episodes this is also "pick a trajectory, then two of its time steps").
-    Only finished episodes are sampled, so the unwritten future of a running episode is never used.
+    s_{t+h}. By default every such (t, t+h) pair in the buffer is equally likely: the uniform distribution over the
+    dataset D of Algorithm 1 (for fixed-length episodes this is also "pick a trajectory, then two of its time steps"),
+    which weights a state by the number of states after it; ``goal_sampling="future"`` draws the state first, then
+    its goal (OGBench's rule). Only finished episodes are sampled, so the unwritten future of a running episode is
+    never used.
 
     Memory: only what relabeling needs is stored: the observation dict without ``desired_goal`` (every sample
     replaces the commanded goal by a reached one, so it is never read), the action and the *next* achieved goal
@@ -118,6 +123,12 @@ class GCSLReplayBuffer(HerReplayBuffer):
         inverse-model ablation
     :param relabel_discount: weight each sample by ``relabel_discount ** h``, WGCSL's discounted relabeling weight
         (Yang et al., ICLR 2022), which favours near goals; ``None`` weighs every sample 1 (the paper's GCSL)
+    :param goal_sampling: how a relabeled (t, h) is drawn. ``"pairs"`` (the paper's): uniformly over all valid
+        (t, t+h) pairs, 1 <= h <= the states after s_t. ``"future"`` (OGBench's ``GCDataset`` with
+        ``actor_p_trajgoal=1``, ``actor_geom_sample=False``, the sampling of its GCBC): a stored transition t
+        uniformly, then the goal index ``round(u * min(t + 1, L) + (1 - u) * L)`` for u uniform in [0, 1), where L
+        is the last transition of t's episode: uniform over t+1..L with half weight at both ends, and h = 0 (the goal
+        is s_t's own achieved goal) at t = L; as in OGBench, the state after the last action is never a goal
     :param achieved_goal_key: an observation key whose entry *is* the achieved goal (e.g. ``"observation"`` in an
         image env whose achieved goal is the observation image): then the buffer stores neither ``achieved_goal`` nor
         next achieved goals per transition, but reads the achieved goal of a state from that key, and the next
@@ -146,6 +157,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
         max_relabel_horizon: int | None = None,
         relabel_discount: float | None = None,
         achieved_goal_key: str | None = None,
+        goal_sampling: str = "pairs",
     ):
         check_goal_observation_space(observation_space)
         check_achieved_goal_key(observation_space, achieved_goal_key)
@@ -155,6 +167,13 @@ class GCSLReplayBuffer(HerReplayBuffer):
             raise ValueError(f"max_relabel_horizon must be None or an int >= 1, got {max_relabel_horizon!r}.")
         if relabel_discount is not None and (not is_real(relabel_discount) or not 0.0 < relabel_discount <= 1.0):
             raise ValueError(f"relabel_discount must be None or a number in (0, 1] such as 0.98, got {relabel_discount!r}.")
+        if goal_sampling not in GOAL_SAMPLING:
+            raise ValueError(f"goal_sampling must be one of {GOAL_SAMPLING}, got {goal_sampling!r}.")
+        if goal_sampling == "future" and max_relabel_horizon is not None:
+            raise ValueError(
+                "max_relabel_horizon caps the horizons of goal_sampling='pairs'; goal_sampling='future' follows "
+                "OGBench's rule, which has no cap: pass one of the two."
+            )
         if not is_int(buffer_size) or buffer_size < n_envs:
             raise ValueError(f"buffer_size must be an int of at least n_envs={n_envs}, got {buffer_size!r}.")
         # Skip HerReplayBuffer/DictReplayBuffer allocations (next_observations, infos, ...): only BaseBuffer's bookkeeping
@@ -163,6 +182,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
         self.max_relabel_horizon = max_relabel_horizon
         self.relabel_discount = relabel_discount
         self.achieved_goal_key = achieved_goal_key
+        self.goal_sampling = goal_sampling
 
         not_stored = ("desired_goal",) if achieved_goal_key is None else ("desired_goal", "achieved_goal")
         self.observations = {
@@ -320,6 +340,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
         state.setdefault("achieved_goal_key", None)  # buffers pickled before achieved_goal_key existed
         state.setdefault("end_goals", {})
         state.setdefault("_running_next_goals", None)
+        state.setdefault("goal_sampling", "pairs")
         super().__setstate__(state)
 
         def full_size(values: np.ndarray) -> np.ndarray:
@@ -336,7 +357,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> GCSLReplayBufferSamples:  # type: ignore[override]
         """
-        Sample relabeled tuples uniformly over all valid (t, t+h) pairs of the stored episodes.
+        Sample relabeled tuples of the stored episodes, by the rule of ``goal_sampling``.
 
         :param batch_size: number of tuples
         :param env: VecNormalize wrapper whose observation statistics normalize the sample, if any
@@ -406,8 +427,15 @@ class GCSLReplayBuffer(HerReplayBuffer):
         return goals
 
     def _relabeled_goals(self, rows: np.ndarray, env_indices: np.ndarray, horizons: np.ndarray) -> np.ndarray:
-        """The goal of each pair, unnormalized: the achieved goal h steps after s_t (the next achieved goal of step t+h-1)."""
-        return self._next_achieved_goals((rows + horizons - 1) % self.buffer_size, env_indices)
+        """
+        The goal of each pair, unnormalized: the achieved goal h steps after s_t (the next achieved goal of step
+        t+h-1), or s_t's own achieved goal where h = 0 (``goal_sampling="future"`` at an episode's last step).
+        """
+        goals = self._next_achieved_goals((rows + np.maximum(horizons, 1) - 1) % self.buffer_size, env_indices)
+        (current,) = np.nonzero(horizons == 0)
+        if len(current) > 0:
+            goals[current] = self.observations[self.achieved_goal_key or "achieved_goal"][rows[current], env_indices[current]]
+        return goals
 
     def relabel_weights(self, horizons: np.ndarray) -> np.ndarray:
         """
@@ -420,26 +448,46 @@ class GCSLReplayBuffer(HerReplayBuffer):
 
     def _sample_pairs(self, batch_size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
-        Draw (row, env, h) uniformly over valid pairs by rejection: a uniform slot and a uniform h in
-        [1, h_max] are kept when h is at most the slot's number of later states (capped by ``max_relabel_horizon``).
-        The cost depends on the batch size only, not on the number of stored transitions.
+        Draw (row, env, h) by the rule of ``goal_sampling``. The cost depends on the batch size only, not on the
+        number of stored transitions.
         """
         if self._longest_episode == 0:
             raise RuntimeError(
                 "Unable to sample before the end of the first episode. Choose learning_starts larger than the "
                 "episode length, or make sure the env ends its episodes (e.g. a TimeLimit)."
             )
+        if self.goal_sampling == "future":
+            rows, env_indices, _ = self._draw(batch_size, lambda n_draws: np.ones(n_draws, dtype=np.int64))
+            # OGBench's index arithmetic relative to t: the goal lies in [min(t + 1, L), L], L = t + steps_to_end - 1
+            last = self.steps_to_end[rows, env_indices].astype(np.int64) - 1
+            distances = np.random.rand(batch_size)
+            horizons = np.round(np.minimum(1, last) * distances + last * (1 - distances)).astype(np.int64)
+            return rows, env_indices, horizons
+        return self._draw(batch_size, lambda n_draws: np.random.randint(1, self._h_max() + 1, size=n_draws))
+
+    def _h_max(self) -> int:
+        """The largest horizon of a valid pair: the longest stored episode, capped by ``max_relabel_horizon``."""
+        if self.max_relabel_horizon is None:
+            return self._longest_episode
+        return min(self._longest_episode, self.max_relabel_horizon)
+
+    def _draw(self, batch_size: int, draw_horizons: Callable[[int], np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """
+        Draw (row, env, h) by rejection: a uniform slot and a horizon from ``draw_horizons`` are kept when h is at
+        most the slot's number of later states (0 in running episodes and unwritten slots).
+
+        :param batch_size: number of draws to keep
+        :param draw_horizons: n -> n candidate horizons, each at least 1 (so that only finished episodes' slots pass)
+        :return: rows, env indices and horizons of the kept draws
+        """
         n_rows = self.buffer_size if self.full else self.pos
         rows, env_indices, horizons = (np.empty(0, dtype=np.int64) for _ in range(3))
         while True:
-            h_max = self._longest_episode
-            if self.max_relabel_horizon is not None:
-                h_max = min(h_max, self.max_relabel_horizon)
             for _ in range(100):
                 n_draws = 3 * (batch_size - len(rows)) + 16
                 cand_rows = np.random.randint(0, n_rows, size=n_draws)
                 cand_envs = np.random.randint(0, self.n_envs, size=n_draws)
-                cand_h = np.random.randint(1, h_max + 1, size=n_draws)
+                cand_h = draw_horizons(n_draws)
                 keep = cand_h <= self.steps_to_end[cand_rows, cand_envs]
                 rows = np.concatenate((rows, cand_rows[keep]))
                 env_indices = np.concatenate((env_indices, cand_envs[keep]))

@@ -89,11 +89,13 @@ class GaussianHead(nn.Module):
 
     :param action_space: a ``Box`` action space
     :param log_std_init: initial log standard deviation (0: std 1, half the scaled action range)
+    :param learn_std: whether the log standard deviation is learned; False keeps it at ``log_std_init`` (a buffer,
+        saved with the model, not a parameter), OGBench's ``const_std=True``
     """
 
     fit_statistic_name = "action_error"
 
-    def __init__(self, action_space: spaces.Space, log_std_init: float = 0.0):
+    def __init__(self, action_space: spaces.Space, log_std_init: float = 0.0, learn_std: bool = True):
         if not isinstance(action_space, spaces.Box):
             raise ValueError(
                 f"action_head='gaussian' needs a Box action space, got {action_space}; discrete actions use the default "
@@ -102,7 +104,13 @@ class GaussianHead(nn.Module):
         super().__init__()
         self.action_shape = action_space.shape
         self.n_outputs = int(math.prod(action_space.shape))
-        self.log_std = nn.Parameter(th.full((self.n_outputs,), float(log_std_init)))
+        if not isinstance(learn_std, bool):
+            raise TypeError(f"learn_std must be True or False, got {learn_std!r}.")
+        log_std = th.full((self.n_outputs,), float(log_std_init))
+        if learn_std:
+            self.log_std = nn.Parameter(log_std)
+        else:
+            self.register_buffer("log_std", log_std)
 
     def negative_log_likelihood(self, outputs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """

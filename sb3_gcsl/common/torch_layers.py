@@ -102,3 +102,66 @@ class GoalImageExtractor(BaseFeaturesExtractor):
         features = [encoded[index] for index in range(len(self.image_keys))]
         features += [th.flatten(observations[key], start_dim=1) for key in self.other_keys]
         return th.cat(features, dim=1)
+
+
+class KeysExtractor(BaseFeaturesExtractor):
+    """
+    Features of a state-based observation dict: the flattened entries of the given keys, concatenated in that order.
+    Unlike SB3's ``CombinedExtractor``, which flattens every key in the space's order, it leaves keys out: for an env
+    whose ``achieved_goal`` is a copy of its ``observation`` (OGBench's envs), ``keys=("observation", "desired_goal")``
+    gives the network OGBench's input ``concat(observation, goal)``.
+
+    :param observation_space: a ``Dict`` observation space
+    :param keys: the keys to use, in order
+    """
+
+    def __init__(self, observation_space: spaces.Dict, keys: Sequence[str] = ("observation", "desired_goal")):
+        if not isinstance(observation_space, spaces.Dict):
+            raise TypeError(f"KeysExtractor needs a Dict observation space, got {type(observation_space).__name__}.")
+        keys = list(keys)
+        unknown = [key for key in keys if key not in observation_space.spaces]
+        if not keys or unknown:
+            raise ValueError(
+                f"KeysExtractor's keys {keys} must be a non-empty list of keys of the observation space "
+                f"({list(observation_space.spaces)})."
+            )
+        super().__init__(observation_space, features_dim=sum(get_flattened_obs_dim(observation_space[key]) for key in keys))
+        self.keys = keys
+
+    def forward(self, observations: dict[str, th.Tensor]) -> th.Tensor:  # type: ignore[override]
+        """
+        :param observations: the preprocessed observation dict
+        :return: features, shape (batch, features_dim)
+        """
+        return th.cat([th.flatten(observations[key], start_dim=1) for key in self.keys], dim=1)
+
+
+class TanhGELU(nn.GELU):
+    """GELU with the tanh approximation: JAX's ``nn.gelu`` default, the activation of OGBench's networks."""
+
+    def __init__(self) -> None:
+        super().__init__(approximate="tanh")
+
+
+WEIGHT_INITS = ("default", "xavier")
+
+
+def init_mlp(mlp: nn.Sequential, weight_init: str, output_gain: float = 0.1) -> None:
+    """
+    Initialise an MLP's linear layers.
+
+    :param mlp: the MLP (its ``nn.Linear`` layers, the last one being the output layer)
+    :param weight_init: ``"default"`` (PyTorch's, left as it is) or ``"xavier"``: Xavier-uniform weights and zero
+        biases, the output layer's weights scaled by ``output_gain``. With the default gain of 0.1 this is OGBench's
+        init (Flax ``variance_scaling(1, "fan_avg", "uniform")`` kernels, ``variance_scaling(0.01, ...)`` for the
+        actor's output layer, zero biases)
+    :param output_gain: gain of the output layer's Xavier-uniform init
+    """
+    if weight_init not in WEIGHT_INITS:
+        raise ValueError(f"weight_init must be one of {WEIGHT_INITS}, got {weight_init!r}.")
+    if weight_init == "default":
+        return
+    linears = [module for module in mlp if isinstance(module, nn.Linear)]
+    for index, linear in enumerate(linears):
+        nn.init.xavier_uniform_(linear.weight, gain=output_gain if index == len(linears) - 1 else 1.0)
+        nn.init.zeros_(linear.bias)

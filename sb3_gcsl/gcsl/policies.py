@@ -15,7 +15,7 @@ from torch import nn
 from sb3_gcsl.common.action_heads import ACTION_HEADS, CategoricalHead, GaussianHead
 from sb3_gcsl.common.discretization import ActionDiscretizer
 from sb3_gcsl.common.horizon import EpisodeStepCounter
-from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
+from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys, init_mlp
 from sb3_gcsl.common.validation import check_layer_sizes
 
 HORIZON_ENCODINGS = ("scalar", "thermometer")
@@ -44,6 +44,8 @@ class GCSLPolicy(BasePolicy):
         discretized actions (the paper's, the default) or ``"gaussian"``, a Gaussian with a learned state-independent
         standard deviation over ``Box`` actions, greedy action = its mean (imitates continuous actions, e.g. offline
         data of a continuous controller, without rounding them to bins; ``n_bins`` and ``discretization`` then unused)
+    :param learn_std: (Gaussian head) learn the log standard deviation; False keeps the standard deviation at 1, a
+        maximum-likelihood loss that is half the squared error plus a constant (OGBench's ``const_std=True``)
     :param n_bins: bins per Box action dimension: an int or one int per dimension (authors: 3)
     :param discretization: ``"joint"``, ``"factorized"`` or ``"auto"`` (see ``ActionDiscretizer``)
     :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
@@ -51,6 +53,8 @@ class GCSLPolicy(BasePolicy):
         default, None, decides it here, for GCSL and every caller: True exactly when ``max_horizon`` is known, which
         GCSL sets to the env's time limit (measured, the time-varying policy reaches more goals: docs/RESULTS.md).
         False is the paper's default, time-invariant policy pi(a | s, g)
+    :param weight_init: init of the MLP: ``"default"`` (PyTorch's) or ``"xavier"`` (OGBench's: Xavier-uniform
+        weights, zero biases, the output layer's weights scaled by 0.1; ``sb3_gcsl.common.torch_layers.init_mlp``)
     :param horizon_encoding: how h enters the network: ``"scalar"`` (h / max_horizon) or ``"thermometer"`` (the
         authors' "reverse temperature" encoding, a 0/1 vector of length max_horizon whose entry i is 1[i >= h])
     :param max_horizon: episode length T (GCSL fills it from the env's time limit); required when
@@ -73,12 +77,14 @@ class GCSLPolicy(BasePolicy):
         net_arch: list[int] | None = None,
         activation_fn: type[nn.Module] = nn.ReLU,
         action_head: str = "categorical",
+        learn_std: bool = True,
         n_bins: int | Sequence[int] = 3,
         discretization: str = "auto",
         max_joint_actions: int = 100,
         horizon_conditioned: bool | None = None,
         max_horizon: int | None = None,
         horizon_encoding: str = "scalar",
+        weight_init: str = "default",
         features_extractor_class: type[BaseFeaturesExtractor] | None = None,
         features_extractor_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = True,
@@ -115,16 +121,18 @@ class GCSLPolicy(BasePolicy):
         self.net_arch = [400, 300] if net_arch is None else list(net_arch)
         self.activation_fn = activation_fn
         self.action_head = action_head
+        self.learn_std = learn_std
         self.n_bins = n_bins
         self.discretization = discretization
         self.max_joint_actions = max_joint_actions
         self.horizon_conditioned = horizon_conditioned
         self.max_horizon = max_horizon
         self.horizon_encoding = horizon_encoding
+        self.weight_init = weight_init
         # The categorical head's discretizer (None for the Gaussian head): also maps demonstrations to bins
         self.discretizer: ActionDiscretizer | None = None
         if action_head == "gaussian":
-            self.head: CategoricalHead | GaussianHead = GaussianHead(action_space)
+            self.head: CategoricalHead | GaussianHead = GaussianHead(action_space, learn_std=learn_std)
         else:
             self.discretizer = ActionDiscretizer(action_space, n_bins, discretization, max_joint_actions)
             self.head = CategoricalHead(self.discretizer)
@@ -136,6 +144,7 @@ class GCSLPolicy(BasePolicy):
         horizon_dim = (1 if horizon_encoding == "scalar" else max_horizon) if horizon_conditioned else 0
         input_dim = self.features_extractor.features_dim + horizon_dim  # type: ignore[operator]
         self.logits_net = nn.Sequential(*create_mlp(input_dim, self.head.n_outputs, self.net_arch, activation_fn))
+        init_mlp(self.logits_net, weight_init)
         optimizer_kwargs = dict(self.optimizer_kwargs)
         if "fused" not in optimizer_kwargs and "foreach" in inspect.signature(self.optimizer_class).parameters:
             # On the CPU PyTorch defaults to a Python loop over the parameters; the multi-tensor implementation gives
@@ -149,12 +158,14 @@ class GCSLPolicy(BasePolicy):
             net_arch=self.net_arch,
             activation_fn=self.activation_fn,
             action_head=self.action_head,
+            learn_std=self.learn_std,
             n_bins=self.n_bins,
             discretization=self.discretization,
             max_joint_actions=self.max_joint_actions,
             horizon_conditioned=self.horizon_conditioned,
             max_horizon=self.max_horizon,
             horizon_encoding=self.horizon_encoding,
+            weight_init=self.weight_init,
             features_extractor_class=self.features_extractor_class,
             features_extractor_kwargs=self.features_extractor_kwargs,
             normalize_images=self.normalize_images,
