@@ -5,10 +5,10 @@ library defaults for envs it does not list) changed by one variant, saves a chec
 and evaluates each with ``common.evaluate_model`` (``evaluate_goal_policy``, 50 greedy episodes on the goals of
 ``make_eval_env``, seeded 1000 + seed: the same goals for every checkpoint of a seed), as ``figure3.py`` does.
 
-    python benchmarks/ablation.py --env GoalFourRooms-v0 --seeds 3 --timesteps 40000 --variants "sampled (paper's text)" \
+    python -m benchmarks ablation --env GoalFourRooms-v0 --seeds 3 --timesteps 40000 --variants "sampled (paper's text)" \
         "greedy (authors' code)"
-    python benchmarks/ablation.py --env GoalPusher-v0 --seeds 3 --timesteps 200000 --variants figure7
-    python benchmarks/ablation.py --list
+    python -m benchmarks ablation --env GoalPusher-v0 --seeds 3 --timesteps 200000 --variants figure7
+    python -m benchmarks ablation --list
 
 ``--variants figure7`` runs the paper's Figure 7: its GCSL and the four ablations of Appendix A.4 (inverse model,
 on-policy, fixed data collection, time-varying policy with both horizon encodings); ``plot_ablation.py`` plots them.
@@ -29,7 +29,8 @@ from functools import partial
 from pathlib import Path
 
 import pandas as pd
-from common import (
+
+from benchmarks.common import (
     REPO,
     RESULTS_DIR,
     evaluate_model,
@@ -43,8 +44,7 @@ from common import (
     write_csv,
     zoo_model_kwargs,
 )
-from resumable_train import checkpoint_path, train_resumably
-
+from benchmarks.resumable_train import checkpoint_path, train_resumably
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 STATE_ROOT = REPO / "logs" / "ablation"

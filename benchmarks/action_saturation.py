@@ -10,7 +10,7 @@ recording every greedy action:
 - ``goal dependence``: the standard deviation across episodes (goals) of each episode's mean action, averaged over
   the action dimensions (0 when the policy does the same thing for every goal).
 
-    python benchmarks/action_saturation.py --algo td3 --env GoalPusher-v0 --seed 0 \\
+    python -m benchmarks action_saturation --algo td3 --env GoalPusher-v0 --seed 0 \\
         logs/figure6/td3_demos_s0_n100000_e10000_demos200_pretrain5000/checkpoints/rl_model_*_steps.zip
 """
 
@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import evaluate_model, load_checkpoint, print_table
 
+from benchmarks.common import evaluate_model, load_checkpoint, print_table
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 

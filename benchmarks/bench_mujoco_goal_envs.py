@@ -8,14 +8,14 @@ second with random actions, both for the raw env (``env.unwrapped``) and through
 
 Usage::
 
-    python benchmarks/bench_mujoco_goal_envs.py [--episodes 200] [--steps 20000]
+    python -m benchmarks bench_mujoco_goal_envs [--episodes 200] [--steps 20000]
 """
 
 import argparse
 
 import gymnasium as gym
-from common import policy_success_rate, steps_per_second
 
+from benchmarks.common import policy_success_rate, steps_per_second
 from sb3_gcsl.common.validation import positive_int
 from sb3_gcsl.envs import GOAL_ENV_HORIZON  # importing sb3_gcsl.envs registers the ids
 from sb3_gcsl.envs.scripted import FourRoomsScriptedPolicy, PusherScriptedPolicy, ScriptedGoalPolicy

@@ -20,7 +20,7 @@ success radius (``info["is_success"]``) at any step (``reached``) and at the las
 
     GCSL=logs/robotics/gcsl_PointMaze_UMaze-v3_seed0_n100000/run_state/checkpoints
     TD3=logs/robotics/td3_sb3her_PointMaze_UMaze-v3_seed0_n100000/run_state/checkpoints
-    python benchmarks/coverage.py --env PointMaze_UMaze-v3 --seed 0 --episodes 20 \\
+    python -m benchmarks coverage --env PointMaze_UMaze-v3 --seed 0 --episodes 20 \\
         --run gcsl $GCSL/rl_model_{10000,30000,50000,100000}_steps.zip --run td3 $TD3/rl_model_*_steps.zip
 """
 
@@ -30,9 +30,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import RESULTS_DIR, load_checkpoint, make_eval_env, print_table, write_csv
-from success_by_goal import cell_distances, free_cells, maze_cell
 
+from benchmarks.common import RESULTS_DIR, load_checkpoint, make_eval_env, print_table, write_csv
+from benchmarks.success_by_goal import cell_distances, free_cells, maze_cell
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 GCSL_ALGOS = ("gcsl", "wgcsl")

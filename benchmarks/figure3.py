@@ -34,8 +34,8 @@ already there are kept as they are), and the file is replaced atomically. Two co
 waits for a run the first is training (a lock per run folder), then takes its rows; ``--first-seed`` splits the seeds
 between commands::
 
-    python benchmarks/figure3.py --seeds 2 --algos td3 --envs GoalFourRooms-v0                 # seeds 0 and 1
-    python benchmarks/figure3.py --seeds 1 --first-seed 2 --algos td3 --envs GoalFourRooms-v0  # seed 2, meanwhile
+    python -m benchmarks figure3 --seeds 2 --algos td3 --envs GoalFourRooms-v0                 # seeds 0 and 1
+    python -m benchmarks figure3 --seeds 1 --first-seed 2 --algos td3 --envs GoalFourRooms-v0  # seed 2, meanwhile
 
 Where the runs go: a local process pool (``--jobs`` runs at a time, one thread each), or a Ray cluster
 (``--ray-address``; ``pip install "sb3-gcsl[cluster]"``): every run is one Ray task of one CPU, and the results come
@@ -48,15 +48,15 @@ for pushing). A smaller ``--timesteps`` also scales the warm-up settings, which 
 file) and ``learning_starts = min(file value, timesteps // 20)`` (GCSL and TD3, 1,000 in the file), passed as
 ``-params`` overrides. Smoke test, the 15,000-step run of ``docs/RESULTS.md``, and the paper's budgets::
 
-    python benchmarks/figure3.py --seeds 1 --timesteps 2000 --eval-freq 1000 --log-folder logs/figure3_smoke
-    python benchmarks/figure3.py --seeds 3 --timesteps 15000 --eval-freq 2500 --jobs 2
-    python benchmarks/figure3.py --seeds 3 --jobs 2
+    python -m benchmarks figure3 --seeds 1 --timesteps 2000 --eval-freq 1000 --log-folder logs/figure3_smoke
+    python -m benchmarks figure3 --seeds 3 --timesteps 15000 --eval-freq 2500 --jobs 2
+    python -m benchmarks figure3 --seeds 3 --jobs 2
 
 The files' gymnasium-robotics entries (FetchReach-v4, FetchPush-v4, PointMaze_UMaze-v3, PointMaze_Medium-v3) train the
 same way when ``--envs`` names them (the zoo then also imports ``gymnasium_robotics``); their rows go to the same
 ``summary.csv`` and stay out of the Figure 3 plot::
 
-    python benchmarks/figure3.py --seeds 1 --algos gcsl td3_sb3her --envs PointMaze_UMaze-v3 FetchPush-v4
+    python -m benchmarks figure3 --seeds 1 --algos gcsl td3_sb3her --envs PointMaze_UMaze-v3 FetchPush-v4
 """
 
 import argparse
@@ -69,7 +69,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from common import (
+from benchmarks.common import (
     EVAL_EPISODES,
     REPO,
     RESULTS_DIR,
@@ -83,7 +83,6 @@ from common import (
     write_json,
     zoo_train_command,
 )
-
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 
@@ -284,7 +283,7 @@ def train(run: Run, eval_freq: int, log_folder: Path) -> Path:
     del zoo_args[save_freq : save_freq + 2]  # the runner saves the checkpoints itself
     segment = len(list(folder.glob("train_*.log"))) + 1
     command = [
-        "python", "benchmarks/resumable_train.py", str(state_dir), "--eval-freq", str(eval_freq),
+        "python", "-m", "benchmarks", "resumable_train", str(state_dir), "--eval-freq", str(eval_freq),
         "--started-at", repr(time.time()), "--", *zoo_args,
     ]  # fmt: skip
     run_zoo(command, log_path=folder / f"train_{segment}.log")
@@ -301,7 +300,7 @@ def checkpoints(state_dir: Path, run: Run, eval_freq: int) -> list[tuple[Path, i
         ``times`` holds the training time to the checkpoint, ``wall_seconds`` and ``cpu_seconds`` (the process's
         CPU time, missing for runs of older code)
     """
-    import resumable_train
+    from benchmarks import resumable_train
 
     found = []
     for step in range(eval_freq, run.timesteps + 1, eval_freq):
@@ -438,7 +437,7 @@ def run_on_ray(runs: list[Run], args: argparse.Namespace, log_folder: Path) -> I
     except ImportError as error:
         raise ImportError('--ray-address needs Ray: pip install "sb3-gcsl[cluster]"') from error
 
-    runtime_env = {"env_vars": {"PYTHONPATH": str(Path(__file__).resolve().parent), "OMP_NUM_THREADS": "1"}}
+    runtime_env = {"env_vars": {"PYTHONPATH": str(REPO), "OMP_NUM_THREADS": "1"}}
     ray.init(address=args.ray_address, runtime_env=runtime_env, log_to_driver=False)
     try:
         task = ray.remote(num_cpus=1)(evaluate_run)

@@ -66,11 +66,11 @@ four rooms and Lunar Lander, 18 s on pushing):
 CSV: give such runs their own ``--output``). Smoke test (a few minutes), a short comparison, the paper's budgets, and
 the plot::
 
-    python benchmarks/figure4.py --timesteps 300 --eval-freq 150 --eval-episodes 2 --seeds 0 --batch-size 8 --net-arch 64 \\
+    python -m benchmarks figure4 --timesteps 300 --eval-freq 150 --eval-episodes 2 --seeds 0 --batch-size 8 --net-arch 64 \\
         --output /tmp/figure4_smoke.csv
-    python benchmarks/figure4.py --timesteps 10000 --eval-freq 1000 --seeds 0 1 2 --jobs 2
-    python benchmarks/figure4.py --seeds 0 1 2 --jobs 2
-    python benchmarks/plot_figure4.py [--csv benchmarks/results/figure4.csv] [--output docs/figures/figure4.png]
+    python -m benchmarks figure4 --timesteps 10000 --eval-freq 1000 --seeds 0 1 2 --jobs 2
+    python -m benchmarks figure4 --seeds 0 1 2 --jobs 2
+    python -m benchmarks plot_figure4 [--csv benchmarks/results/figure4.csv] [--output docs/figures/figure4.png]
 """
 
 import argparse
@@ -78,7 +78,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from common import (
+from benchmarks.common import (
     EVAL_EPISODES,
     REPO,
     RESULTS_DIR,
@@ -92,8 +92,7 @@ from common import (
     write_csv,
     zoo_model_kwargs,
 )
-from resumable_train import checkpoint_path, train_resumably
-
+from benchmarks.resumable_train import checkpoint_path, train_resumably
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 # Image env -> the state task whose hyperparameter file entries (and budget) it uses

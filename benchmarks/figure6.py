@@ -45,9 +45,9 @@ Small budgets scale the warm-up settings as in ``figure3.py`` (``common.warmup_o
 
 Smoke test (about a minute) and the paper's comparison at 1e5 steps::
 
-    python benchmarks/figure6.py --timesteps 2000 --eval-freq 1000 --demos 10 --pretrain-steps 200 --eval-episodes 5 \\
+    python -m benchmarks figure6 --timesteps 2000 --eval-freq 1000 --demos 10 --pretrain-steps 200 --eval-episodes 5 \\
         --seeds 0 --output benchmarks/results/figure6_smoke.csv
-    python benchmarks/figure6.py --timesteps 100000 --eval-freq 10000 --seeds 0 1 2 --jobs 2
+    python -m benchmarks figure6 --timesteps 100000 --eval-freq 10000 --seeds 0 1 2 --jobs 2
 """
 
 import argparse
@@ -55,7 +55,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from common import (
+from benchmarks.common import (
     EVAL_EPISODES,
     REPO,
     RESULTS_DIR,
@@ -70,8 +70,7 @@ from common import (
     write_json,
     zoo_model_kwargs,
 )
-from resumable_train import checkpoint_path, train_resumably
-
+from benchmarks.resumable_train import checkpoint_path, train_resumably
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 ENV_ID = "GoalPusher-v0"

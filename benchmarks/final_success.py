@@ -6,7 +6,7 @@ mean of the last ``--last`` evaluations (less sensitive to one evaluation's 50 g
 success pooled over all seeds' final evaluations with a 95% Wilson interval (``--eval-episodes`` episodes per seed):
 two rows whose intervals overlap are not told apart by this evaluation.
 
-    python benchmarks/final_success.py --env GoalFourRooms-v0 --budget 200000 --figure3 gcsl td3 \\
+    python -m benchmarks final_success --env GoalFourRooms-v0 --budget 200000 --figure3 gcsl td3 \\
         --variants "sampled, time-varying"
 """
 
@@ -15,8 +15,8 @@ import math
 from pathlib import Path
 
 import pandas as pd
-from common import EVAL_EPISODES, RESULTS_DIR, mean_std, print_table
 
+from benchmarks.common import EVAL_EPISODES, RESULTS_DIR, mean_std, print_table
 from sb3_gcsl.common.validation import positive_int
 
 

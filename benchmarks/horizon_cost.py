@@ -19,7 +19,7 @@ time, but on a loaded machine the matrix products still vary by several percent 
 
 Usage::
 
-    python benchmarks/horizon_cost.py [--env PointMaze_UMaze-v3] [--rounds 30] [--gradient-steps 25] [--act-calls 50]
+    python -m benchmarks horizon_cost [--env PointMaze_UMaze-v3] [--rounds 30] [--gradient-steps 25] [--act-calls 50]
 """
 
 import argparse
@@ -28,9 +28,9 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch as th
-from common import RESULTS_DIR, machine_info, median, print_table, write_csv
 
 import sb3_gcsl.envs  # noqa: F401  (registers the goal envs)
+from benchmarks.common import RESULTS_DIR, machine_info, median, print_table, write_csv
 from sb3_gcsl import GCSL
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 

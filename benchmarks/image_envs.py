@@ -5,7 +5,7 @@ A reset also renders the goal image (once per 50-step episode), which the ``rese
 
 Usage::
 
-    MUJOCO_GL=egl python benchmarks/image_envs.py [--steps 500] [--rounds 5]
+    MUJOCO_GL=egl python -m benchmarks image_envs [--steps 500] [--rounds 5]
 """
 
 import argparse
@@ -15,9 +15,9 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium as gym
-from common import RESULTS_DIR, machine_info, median, print_table, write_csv
 
 import sb3_gcsl.envs  # noqa: F401
+from benchmarks.common import RESULTS_DIR, machine_info, median, print_table, write_csv
 from sb3_gcsl.common.validation import positive_int
 
 PAIRS = {

@@ -14,7 +14,7 @@ plus system; with one thread, the time on an otherwise idle core), user, system 
 default's median CPU time over the setting's (``speedup``). Writes ``benchmarks/results/image_malloc.csv``
 (``--output``)::
 
-    python benchmarks/image_malloc.py [--env GoalFourRoomsImage-v0] [--batch-sizes 256 64] [--rounds 5] [--repeats 2]
+    python -m benchmarks image_malloc [--env GoalFourRoomsImage-v0] [--batch-sizes 256 64] [--rounds 5] [--repeats 2]
 """
 
 import argparse
@@ -29,11 +29,11 @@ from typing import Any
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import torch as th
-from common import RESULTS_DIR, describe_machine, machine_info, median, print_table, write_csv
-from image_throughput import NET_ARCH, make_learners
 from stable_baselines3 import TD3
-from throughput import git_commit
 
+from benchmarks.common import REPO, RESULTS_DIR, describe_machine, machine_info, median, print_table, write_csv
+from benchmarks.image_throughput import NET_ARCH, make_learners
+from benchmarks.throughput import git_commit
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.memory import keep_freed_memory
@@ -114,8 +114,8 @@ def main() -> None:
     for kind in ("image", "state"):
         for repeat in range(args.repeats):
             for setting in SETTINGS:
-                command = [sys.executable, __file__, *sys.argv[1:], "--worker", kind, setting]
-                result = subprocess.run(command, capture_output=True, text=True, check=True)
+                command = [sys.executable, "-m", "benchmarks.image_malloc", *sys.argv[1:], "--worker", kind, setting]
+                result = subprocess.run(command, capture_output=True, text=True, check=True, cwd=REPO)
                 for case, values in json.loads(result.stdout.strip().splitlines()[-1]).items():
                     times.setdefault((kind, case, setting), []).extend(values)
                 print(f"{kind} {setting} {repeat + 1}/{args.repeats}: done", flush=True)

@@ -26,7 +26,7 @@ Writes ``benchmarks/results/image_throughput.csv`` (``--output``).
 
 Usage (``MUJOCO_GL=egl`` renders MuJoCo offscreen without a display; this script sets it unless it is set)::
 
-    python benchmarks/image_throughput.py [--env GoalFourRoomsImage-v0] [--batch-sizes 256 64] [--gradient-steps 4] \\
+    python -m benchmarks image_throughput [--env GoalFourRoomsImage-v0] [--batch-sizes 256 64] [--gradient-steps 4] \\
         [--rounds 6] [--env-steps 200]
 """
 
@@ -41,11 +41,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import gymnasium as gym
 import numpy as np
 import torch as th
-from common import RESULTS_DIR, describe_machine, machine_info, median, print_table, steps_per_second, write_csv
 from stable_baselines3 import TD3
-from throughput import git_commit
 
 import sb3_gcsl.envs  # noqa: F401  (registers the image envs)
+from benchmarks.common import RESULTS_DIR, describe_machine, machine_info, median, print_table, steps_per_second, write_csv
+from benchmarks.throughput import git_commit
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.torch_layers import GoalImageExtractor

@@ -1,13 +1,13 @@
 """Success rate of a random and a scripted (PD) policy on the goal Lunar Landers, and raw env steps/s.
 
-Usage: ``python benchmarks/lunar_lander_reachability.py [--episodes 200]``; prints a markdown table.
+Usage: ``python -m benchmarks lunar_lander_reachability [--episodes 200]``; prints a markdown table.
 """
 
 import argparse
 
 import gymnasium as gym
-from common import policy_success_rate, steps_per_second
 
+from benchmarks.common import policy_success_rate, steps_per_second
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 from sb3_gcsl.envs import GOAL_ENV_HORIZON  # importing sb3_gcsl.envs registers the ids
 from sb3_gcsl.envs.scripted import LunarLanderScriptedPolicy

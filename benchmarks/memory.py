@@ -17,7 +17,7 @@ rewards of relabeled goals with the env's vectorised ``compute_reward``, so it g
 
 Usage::
 
-    python benchmarks/memory.py [--sizes 10000 1000000] [--repeats 200] [--check-size 100000]
+    python -m benchmarks memory [--sizes 10000 1000000] [--repeats 200] [--check-size 100000]
 """
 
 import argparse
@@ -28,12 +28,12 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from common import RESULTS_DIR, machine_info, median, print_table, write_csv
 from gymnasium import spaces
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.buffers import BaseBuffer
 from stable_baselines3.common.vec_env import DummyVecEnv
 
+from benchmarks.common import RESULTS_DIR, machine_info, median, print_table, write_csv
 from sb3_gcsl.buffers import GCSLReplayBuffer
 from sb3_gcsl.common.validation import positive_int
 

@@ -19,9 +19,9 @@ another ``--output`` to redo runs with other settings (``--noise``, ``--eval-epi
 
 Smoke test (a minute or two) and the issue's table::
 
-    python benchmarks/offline.py --envs GoalFourRooms-v0 --episodes 5 --kinds expert random --gradient-steps 300 \\
+    python -m benchmarks offline --envs GoalFourRooms-v0 --episodes 5 --kinds expert random --gradient-steps 300 \\
         --eval-freq 300 --eval-episodes 5 --seeds 0 --output benchmarks/results/offline_smoke.csv
-    python benchmarks/offline.py --episodes 200 1000 --gradient-steps 20000 --eval-freq 5000 --seeds 0 1 2 --jobs 2
+    python -m benchmarks offline --episodes 200 1000 --gradient-steps 20000 --eval-freq 5000 --seeds 0 1 2 --jobs 2
 """
 
 import argparse
@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from common import (
+from benchmarks.common import (
     EVAL_EPISODES,
     RESULTS_DIR,
     describe_machine,
@@ -42,7 +42,6 @@ from common import (
     write_csv,
     zoo_model_kwargs,
 )
-
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "FetchReach-v4")

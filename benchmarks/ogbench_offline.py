@@ -2,9 +2,6 @@
 Offline GCSL variants on OGBench (Park et al., ICLR 2025) datasets, with OGBench's evaluation protocol, next to
 OGBench's published numbers (:data:`PUBLISHED`: GCBC, GCIVL, GCIQL, QRL, CRL and HIQL).
 
-(The file is not named ``ogbench.py``: a script runs with its folder first on ``sys.path``, and the test modules put
-``benchmarks/`` there too, so a ``benchmarks/ogbench.py`` would be imported in place of the ``ogbench`` package.)
-
 Protocol. Each run (dataset, variant, seed) builds the variant on ``make_ogbench_env(<dataset>)`` (goal = OGBench's
 goal observation, see ``sb3_gcsl.envs.ogbench``), puts the whole dataset into its replay buffer
 (``add_demonstrations``; ``buffer_size`` = the dataset's transitions, at least one episode of the env's time limit),
@@ -29,6 +26,12 @@ Variants (:data:`VARIANTS`):
   (``replay_buffer_kwargs=dict(relabel_discount=0.99)``, WGCSL's discounted relabeling weight alone);
 - ``wgcsl``: ``sb3_gcsl.WGCSL`` with its defaults (the reward of reaching a goal from the env's ``compute_reward``,
   OGBench's success test).
+- ``ogbench-gcbc``: OGBench's GCBC exactly (``sb3_gcsl.presets.get_preset("ogbench-gcbc")``: a constant std of 1,
+  tanh-GELU, OGBench's init, input ``concat(observation, goal)``, goals drawn as "a state, then its future",
+  ``goal_sampling="future"``); its batch size is ``--batch-size`` (OGBench's: 1,024);
+- ``time-varying-5bins-future``: ``time-varying-5bins`` with OGBench's goal sampling (``goal_sampling="future"``);
+- ``time-invariant-5bins``: 5 bins without the horizon input;
+- ``time-varying-9bins``: ``time-varying`` over 9 bins.
 
 The cut from OGBench's budget: OGBench trains GCBC for 1M gradient steps at batch 1,024 (a [512, 512, 512] MLP, Adam
 3e-4); this script defaults to 50,000 steps at batch 256 (``--gradient-steps``, ``--batch-size``), what fits a 2-core
@@ -61,11 +64,11 @@ makes other runs; other evaluation settings (``--eval-episodes``) need another `
 
 Smoke test (a minute or two) and the benchmark::
 
-    python benchmarks/ogbench_offline.py --datasets pointmaze-medium-navigate-v0 --variants gcsl-paper time-varying \\
+    python -m benchmarks ogbench_offline --datasets pointmaze-medium-navigate-v0 --variants gcsl-paper time-varying \\
         --seeds 0 --dataset-episodes 20 --gradient-steps 1000 --eval-at 500 --eval-episodes 2 --curve-episodes 1 \\
         --log-dir logs/ogbench_smoke --output benchmarks/results/ogbench_smoke.csv
-    python benchmarks/ogbench_offline.py --seeds 0 1 2 --jobs 2
-    python benchmarks/plot_ogbench.py
+    python -m benchmarks ogbench_offline --seeds 0 1 2 --jobs 2
+    python -m benchmarks plot_ogbench
 """
 
 import argparse
@@ -79,7 +82,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from common import (
+from benchmarks.common import (
     EVAL_EPISODES,
     EVAL_SEED_OFFSET,
     REPO,
@@ -92,9 +95,9 @@ from common import (
     run_as_completed,
     write_json,
 )
-
 from sb3_gcsl import GCSL, WGCSL
 from sb3_gcsl.common.validation import non_negative_int, positive_int
+from sb3_gcsl.presets import get_preset
 
 DATASETS = (
     "pointmaze-medium-navigate-v0",
@@ -116,6 +119,11 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
     "time-varying-5bins": (GCSL, dict(policy_kwargs=dict(n_bins=5))),
     "relabel-discount": (GCSL, dict(replay_buffer_kwargs=dict(relabel_discount=0.99))),
     "wgcsl": (WGCSL, {}),
+    # OGBench's GCBC exactly (sb3_gcsl.presets), its batch size from --batch-size (1,024 in OGBench)
+    "ogbench-gcbc": (GCSL, {key: value for key, value in get_preset("ogbench-gcbc").items() if key != "batch_size"}),
+    "time-varying-5bins-future": (GCSL, dict(policy_kwargs=dict(n_bins=5), replay_buffer_kwargs=dict(goal_sampling="future"))),
+    "time-invariant-5bins": (GCSL, dict(policy_kwargs=dict(n_bins=5, horizon_conditioned=False))),
+    "time-varying-9bins": (GCSL, dict(policy_kwargs=dict(n_bins=9))),
 }
 # The methods of OGBench's benchmark table, in its order
 PUBLISHED_METHODS = ("GCBC", "GCIVL", "GCIQL", "QRL", "CRL", "HIQL")

@@ -4,7 +4,7 @@ line per variant (mean over seeds, standard deviation shaded). For each env the 
 plotted (``--timesteps ENV=N`` picks another). The baseline's runs include ``figure3.py``'s GCSL runs of its settings
 (``ablation.figure3_baseline``). Prints the last evaluation of each line (mean +- std over seeds)::
 
-    python benchmarks/plot_ablation.py [--csv benchmarks/results/variants.csv] [--output docs/figures/figure7.png] \\
+    python -m benchmarks plot_ablation [--csv benchmarks/results/variants.csv] [--output docs/figures/figure7.png] \\
         [--envs GoalFourRooms-v0 GoalPusher-v0 GoalLunarLander-v0] [--variants figure7] \\
         [--figure3-summary benchmarks/results/summary.csv]
 """
@@ -17,9 +17,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from ablation import FIGURE7_VARIANTS, figure3_baseline
-from common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
 from matplotlib.ticker import MaxNLocator
+
+from benchmarks.ablation import FIGURE7_VARIANTS, figure3_baseline
+from benchmarks.common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
 
 
 def select(results: pd.DataFrame, env_id: str, variants: list[str], timesteps: int | None) -> pd.DataFrame:

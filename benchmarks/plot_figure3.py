@@ -14,8 +14,8 @@ evaluation); the rest of the file is left as written. ``--tag NAME`` writes anot
 between ``<!-- figure3-NAME:begin -->`` and ``<!-- figure3-NAME:end -->``, with the figures
 ``figure3_NAME_success.png`` and ``figure3_NAME_distance.png``. The 15,000-step benchmark and the paper's budgets::
 
-    python benchmarks/plot_figure3.py --budgets 15000
-    python benchmarks/plot_figure3.py --budgets 200000 1000000 --tag paper
+    python -m benchmarks plot_figure3 --budgets 15000
+    python -m benchmarks plot_figure3 --budgets 200000 1000000 --tag paper
 """
 
 import argparse
@@ -28,9 +28,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, load_hyperparams, save_figure, seed_count, warmup_overrides
-from figure3 import ALGOS, DEFAULT_EVAL_FREQ, ENVS, METHODS, SUMMARY_COLUMNS, Run, run_folder, zoo_command
 
+from benchmarks.common import REPO, RESULTS_DIR, load_hyperparams, save_figure, seed_count, warmup_overrides
+from benchmarks.figure3 import ALGOS, DEFAULT_EVAL_FREQ, ENVS, METHODS, SUMMARY_COLUMNS, Run, run_folder, zoo_command
 from sb3_gcsl.common.validation import positive_int
 
 LABELS = {name: method.label for name, method in METHODS.items()}
@@ -113,7 +113,7 @@ def benchmark_commands(summary: pd.DataFrame, eval_freq: int) -> tuple[list[str]
     for (budget, file_budget, minus_seeds, first_seed), pairs in sorted(groups.items()):
         algos = [algo for algo in ALGOS if any(pair[0] == algo for pair in pairs)]
         envs = [env for env in ENVS if any(pair[1] == env for pair in pairs)]
-        command = ["python", "benchmarks/figure3.py", "--seeds", str(-minus_seeds)]
+        command = ["python", "-m", "benchmarks", "figure3", "--seeds", str(-minus_seeds)]
         if first_seed != 0:
             command += ["--first-seed", str(first_seed)]
         if not file_budget:
@@ -203,7 +203,7 @@ def machines_text(summary: pd.DataFrame) -> str:
 
 def plot_command(summary: pd.DataFrame, tag: str | None) -> list[str]:
     """:return: the command line of this script that writes the section of ``summary``'s budgets"""
-    command = ["python", "benchmarks/plot_figure3.py", "--budgets"]
+    command = ["python", "-m", "benchmarks", "plot_figure3", "--budgets"]
     command += [str(int(budget)) for budget in sorted(summary["budget"].unique())]
     return command if tag is None else [*command, "--tag", tag]
 

@@ -5,7 +5,7 @@ steps, one line per method (mean over seeds, standard deviation shaded). The Lun
 ``GoalLunarLanderImage-v0``. For each env and method the runs of its largest budget are plotted (``--timesteps ENV=N``
 picks another). Prints the last evaluation of each line (mean +- std over seeds)::
 
-    python benchmarks/plot_figure4.py [--csv benchmarks/results/figure4.csv] [--output docs/figures/figure4.png]
+    python -m benchmarks plot_figure4 [--csv benchmarks/results/figure4.csv] [--output docs/figures/figure4.png]
 """
 
 import argparse
@@ -16,7 +16,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
+
+from benchmarks.common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
 
 # Panel title -> its envs; method -> line label
 PANELS = {

@@ -6,7 +6,7 @@ seeds): the paper's claim is that TD3-HER first drops below its behaviour-cloned
 success rate at ``--steps`` and its mean over all evaluations after step 0 (how fast a method learns, as one number;
 mean +- std over seeds); with ``--per-seed``, also every run's success rate at every evaluation::
 
-    python benchmarks/plot_figure6.py [--csv benchmarks/results/figure6.csv] [--output docs/figures/figure6.png] \
+    python -m benchmarks plot_figure6 [--csv benchmarks/results/figure6.csv] [--output docs/figures/figure6.png] \
         [--steps 10000 30000 50000 100000] [--per-seed]
 
 The CSV keeps the runs of every ``figure6.py`` budget; the plot shows one (``--budget``, default the largest).
@@ -20,8 +20,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, print_table, save_figure, seed_count
 
+from benchmarks.common import REPO, RESULTS_DIR, print_table, save_figure, seed_count
 from sb3_gcsl.common.validation import positive_int
 
 LABELS = {

@@ -7,7 +7,7 @@ per dataset and a column per variant with the overall success at the variant's l
 a column per method of OGBench's paper with its published number (``ogbench_offline.PUBLISHED``); then per dataset,
 a row per variant with its success at every evaluation and per task at the last one::
 
-    python benchmarks/plot_ogbench.py [--csv benchmarks/results/ogbench.csv] [--output docs/figures/ogbench.png] \\
+    python -m benchmarks plot_ogbench [--csv benchmarks/results/ogbench.csv] [--output docs/figures/ogbench.png] \\
         [--doc docs/ogbench.md] [--batch-size 256]
 
 The CSV may hold runs of several batch sizes and dataset sizes: the plot shows one batch size (``--batch-size``,
@@ -23,9 +23,17 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, markdown_table, plot_over_seeds, save_figure, seeds_cell, write_between_markers
-from ogbench_offline import DATASETS, PUBLISHED_GCBC, PUBLISHED_METHODS, PUBLISHED_SOURCE, VARIANTS, published_cell
 
+from benchmarks.common import (
+    REPO,
+    RESULTS_DIR,
+    markdown_table,
+    plot_over_seeds,
+    save_figure,
+    seeds_cell,
+    write_between_markers,
+)
+from benchmarks.ogbench_offline import DATASETS, PUBLISHED_GCBC, PUBLISHED_METHODS, PUBLISHED_SOURCE, VARIANTS, published_cell
 from sb3_gcsl.common.validation import positive_int
 
 # The table's column of each published method

@@ -11,7 +11,7 @@ HER's at the same env steps (a row with a smaller budget is compared with TD3 + 
 not wall-clock: the runs share 2 cores with each other and with other work, which stretches their wall-clock times by
 different amounts. Only the runs of each (row, env)'s largest budget are used::
 
-    python benchmarks/plot_robotics.py
+    python -m benchmarks plot_robotics
 """
 
 import argparse
@@ -23,9 +23,18 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
-from common import REPO, RESULTS_DIR, markdown_table, plot_over_seeds, save_figure, seeds_cell, write_between_markers
-from figure3 import ALGOS, METHODS, ROBOTICS_ENVS
 from matplotlib.lines import Line2D
+
+from benchmarks.common import (
+    REPO,
+    RESULTS_DIR,
+    markdown_table,
+    plot_over_seeds,
+    save_figure,
+    seeds_cell,
+    write_between_markers,
+)
+from benchmarks.figure3 import ALGOS, METHODS, ROBOTICS_ENVS
 
 BEGIN, END = "<!-- robotics-table:begin -->", "<!-- robotics-table:end -->"
 REFERENCE = "td3_sb3her"  # the row the training times are compared with

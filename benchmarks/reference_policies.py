@@ -8,8 +8,8 @@ on) with two policies: ``random`` (uniformly random actions; the action space se
 falls). Rows go to ``--output`` (default ``benchmarks/results/reference_policies.csv``, rewritten) and the mean ±
 std over seeds is printed as a table.
 
-    python benchmarks/reference_policies.py
-    python benchmarks/reference_policies.py --envs PointMaze_UMaze-v3 FetchPush-v4 --seeds 0
+    python -m benchmarks reference_policies
+    python -m benchmarks reference_policies --envs PointMaze_UMaze-v3 FetchPush-v4 --seeds 0
 """
 
 import argparse
@@ -17,9 +17,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import EVAL_EPISODES, RESULTS_DIR, make_eval_env, mean_std, print_table, write_csv
 from gymnasium import spaces
 
+from benchmarks.common import EVAL_EPISODES, RESULTS_DIR, make_eval_env, mean_std, print_table, write_csv
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 ENVS = (

@@ -1,7 +1,7 @@
 """
 ``python -m rl_zoo3.train`` that survives being stopped at any point (SIGKILL included) and resumes when rerun::
 
-    python benchmarks/resumable_train.py STATE_DIR --eval-freq 10000 -- --algo gcsl --env GoalFourRooms-v0 ...
+    python -m benchmarks resumable_train STATE_DIR --eval-freq 10000 -- --algo gcsl --env GoalFourRooms-v0 ...
 
 Everything after ``--`` goes to rl_zoo3's own ``train()``, which reads the hyperparameter file and builds the envs and
 the model exactly as ``python -m rl_zoo3.train ARGS`` would. Two of its ``ExperimentManager`` steps are wrapped:
@@ -37,12 +37,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from common import read_json, vec_normalize_path, write_json
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
+from benchmarks.common import read_json, vec_normalize_path, write_json
 from sb3_gcsl.common.validation import positive_int
 
 STATE_FILE, FINAL_FILE = "state.json", "final.json"

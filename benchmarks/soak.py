@@ -8,7 +8,7 @@ To reach 1M steps on a small CPU, it trains a small net ([64, 64]) with one grad
 instead of the default one per env step, on ``PointGoal-v0`` (tests/goal_envs.py: a point that moves towards a goal,
 no physics engine).
 
-Usage: ``nice -n 10 python benchmarks/soak.py [--steps 1000000] [--buffer-size 100000]``
+Usage: ``nice -n 10 python -m benchmarks soak [--steps 1000000] [--buffer-size 100000]``
 """
 
 import argparse
@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import torch as th
-from common import REPO, RESULTS_DIR, register_test_envs, save_figure, write_csv
 from stable_baselines3.common.callbacks import BaseCallback
 
+from benchmarks.common import REPO, RESULTS_DIR, register_test_envs, save_figure, write_csv
 from sb3_gcsl import GCSL
 from sb3_gcsl.common.validation import positive_int
 

@@ -12,13 +12,13 @@ actions sampled from its policy instead of its most likely actions. The goal gro
 - PointMaze_UMaze-v3 and PointMaze_Medium-v3 (random start and goal cells): how many maze cells the shortest path from
   the start's cell to the goal's cell crosses (``cells_apart``; in the U maze, 4 and more is around the bend).
 
-    python benchmarks/success_by_goal.py --algo gcsl --seed 0 --episodes 200 --sampled \\
+    python -m benchmarks success_by_goal --algo gcsl --seed 0 --episodes 200 --sampled \\
         logs/figure3/gcsl_GoalFourRooms-v0_seed0_n200000/run_state/checkpoints/rl_model_200000_steps.zip
-    python benchmarks/success_by_goal.py --env GoalLunarLander-v0 --algo gcsl --seed 0 --episodes 200 \\
+    python -m benchmarks success_by_goal --env GoalLunarLander-v0 --algo gcsl --seed 0 --episodes 200 \\
         logs/figure3/gcsl_GoalLunarLander-v0_seed0_n200000/run_state/checkpoints/rl_model_200000_steps.zip
-    python benchmarks/success_by_goal.py --env PointMaze_UMaze-v3 --algo gcsl --seed 0 --episodes 200 --sampled \\
+    python -m benchmarks success_by_goal --env PointMaze_UMaze-v3 --algo gcsl --seed 0 --episodes 200 --sampled \\
         logs/robotics/gcsl_PointMaze_UMaze-v3_seed0_n100000/run_state/checkpoints/rl_model_100000_steps.zip
-    python benchmarks/success_by_goal.py --env PointMaze_UMaze-v3 --algo td3 --seed 0 --episodes 200 \\
+    python -m benchmarks success_by_goal --env PointMaze_UMaze-v3 --algo td3 --seed 0 --episodes 200 \\
         logs/robotics/td3_sb3her_PointMaze_UMaze-v3_seed0_n100000/run_state/checkpoints/rl_model_100000_steps.zip
 """
 
@@ -30,8 +30,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import make_eval_env, print_table
 
+from benchmarks.common import make_eval_env, print_table
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 ROOMS = ("bottom-left (start)", "bottom-right", "top-left", "top-right")

@@ -14,8 +14,8 @@ to each learner's.
 
 Usage::
 
-    python benchmarks/throughput.py [--envs GoalFourRooms-v0 GoalPusher-v0] [--steps 500] [--repeats 6] [--threads 1]
-    python benchmarks/throughput.py --envs PointMaze_UMaze-v3 --learners "GCSL, time-invariant" --output horizon_cost.csv
+    python -m benchmarks throughput [--envs GoalFourRooms-v0 GoalPusher-v0] [--steps 500] [--repeats 6] [--threads 1]
+    python -m benchmarks throughput --envs PointMaze_UMaze-v3 --learners "GCSL, time-invariant" --output horizon_cost.csv
 """
 
 import argparse
@@ -28,13 +28,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch as th
-from common import REPO, RESULTS_DIR, machine_info, median, print_table, write_csv
 from stable_baselines3 import TD3, HerReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise
 from torch import nn
 from torch.nn import functional as F
 
 import sb3_gcsl.envs  # noqa: F401  (registers the goal envs)
+from benchmarks.common import REPO, RESULTS_DIR, machine_info, median, print_table, write_csv
 from sb3_gcsl import GCSL
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 

@@ -19,7 +19,7 @@ The printed table gives, per env, the median over seeds of each learner's steps,
 target, and the median over seeds of the per-seed ratios GCSL time / TD3 time (a seed where a learner misses the
 target counts its whole budget, marked ``>``).
 
-    python benchmarks/time_to_success.py --envs GoalFourRooms-v0 FetchReach-v4 --seeds 3 --eval-freq 1000
+    python -m benchmarks time_to_success --envs GoalFourRooms-v0 FetchReach-v4 --seeds 3 --eval-freq 1000
 """
 
 import argparse
@@ -32,7 +32,11 @@ import gymnasium_robotics
 import numpy as np
 import pandas as pd
 import torch as th
-from common import (
+from stable_baselines3 import TD3
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from benchmarks.common import (
     RESULTS_DIR,
     describe_machine,
     evaluate_model,
@@ -43,10 +47,6 @@ from common import (
     zoo_model_kwargs,
     zoo_normalize_kwargs,
 )
-from stable_baselines3 import TD3
-from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
 from sb3_gcsl import GCSL
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 from sb3_gcsl.envs.wrappers import make_goal_env

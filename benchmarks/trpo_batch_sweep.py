@@ -5,13 +5,13 @@ For each batch size, trains with the RL Zoo (``python -m rl_zoo3.train --algo tr
 when the run's folder already holds a model), then evaluates the final model with the paper's protocol (50 greedy
 episodes, distance to the goal at the last step, success) and writes ``benchmarks/results/trpo_batch_sweep.csv``::
 
-    python benchmarks/trpo_batch_sweep.py --timesteps 36864 --n-steps 1024 2048 4096
+    python -m benchmarks trpo_batch_sweep --timesteps 36864 --n-steps 1024 2048 4096
 """
 
 import argparse
 from pathlib import Path
 
-from common import (
+from benchmarks.common import (
     EVAL_EPISODES,
     RESULTS_DIR,
     evaluate_checkpoint,
@@ -22,7 +22,6 @@ from common import (
     write_csv,
     zoo_train_command,
 )
-
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 ENV_ID = "GoalFourRooms-v0"

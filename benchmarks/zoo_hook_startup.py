@@ -4,7 +4,7 @@ Interpreter start-up time with and without ``sb3_gcsl_zoo.pth``, the rl_zoo3 imp
 Alternates ``python -c pass`` runs with the installed ``.pth`` file present and renamed away (it is always restored)
 and prints the medians::
 
-    python benchmarks/zoo_hook_startup.py --python /path/to/venv/bin/python --runs 200
+    python -m benchmarks zoo_hook_startup --python /path/to/venv/bin/python --runs 200
 """
 
 import argparse

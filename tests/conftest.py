@@ -55,11 +55,10 @@ def robotics_envs() -> None:
 @pytest.fixture
 def interrupt_training(monkeypatch: pytest.MonkeyPatch):
     """
-    ``interrupt_training(step)``: from then on, a run of ``benchmarks/resumable_train.py`` raises ``KeyboardInterrupt``
+    ``interrupt_training(step)``: from then on, a run of ``benchmarks.resumable_train`` raises ``KeyboardInterrupt``
     (as a kill would) at its first env step after ``step``; ``interrupt_training(None)`` lets runs go on again.
-    The test module puts ``benchmarks/`` on ``sys.path``.
     """
-    import resumable_train
+    from benchmarks import resumable_train
 
     on_step = resumable_train.EvalCheckpoints._on_step
 

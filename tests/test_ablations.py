@@ -8,11 +8,9 @@ import numpy as np
 import pytest
 import torch as th
 
+from benchmarks import ablation
 from sb3_gcsl import GCSL
 from tests import goal_envs  # noqa: F401  (registers PointGoal-v0)
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import ablation
 
 
 def make_model(variant: str, env: gym.Env | str = "PointGoal-v0", **overrides) -> GCSL:
@@ -84,7 +82,7 @@ def test_fixed_data_collection_never_acts_with_the_policy(monkeypatch: pytest.Mo
 
 
 def test_ablation_run_resumes_after_a_stop(tmp_path: Path, interrupt_training):
-    import resumable_train
+    from benchmarks import resumable_train
 
     def make_model():
         return make_model_calls.append(1) or GCSL(
@@ -119,7 +117,7 @@ def test_a_worker_registers_gymnasium_robotics_envs(tmp_path: Path):
     import subprocess
 
     code = (
-        "import sys, pathlib; sys.path.insert(0, 'benchmarks'); import ablation; "
+        "import pathlib; from benchmarks import ablation; "
         f"rows = ablation.run('FetchReach-v4', \"sampled (paper's text)\", 0, 50, 50, pathlib.Path({str(tmp_path)!r})); "
         "print(rows[-1]['eval_timesteps'])"
     )
@@ -186,7 +184,7 @@ def test_figure3_runs_of_the_baselines_settings_stand_for_it(tmp_path: Path, mon
 
 
 def test_figure7_plot_draws_the_baseline_from_figure3(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys):
-    import plot_ablation
+    from benchmarks import plot_ablation
 
     variants, figure = tmp_path / "variants.csv", tmp_path / "figure7.png"
     rows = [("gcsl", "GoalFourRooms-v0", 0, 200000, 100000, 0.6), ("gcsl", "GoalFourRooms-v0", 0, 200000, 200000, 0.8)]
@@ -207,7 +205,8 @@ def test_figure7_plot_draws_the_baseline_from_figure3(tmp_path: Path, monkeypatc
 
 def test_figure7_plot_keeps_a_variant_colour_and_legend_across_panels(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     import pandas as pd
-    import plot_ablation
+
+    from benchmarks import plot_ablation
 
     thermometer = "sampled, time-varying, thermometer horizon (authors' encoding)"
     rows = [

@@ -8,9 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import coverage
-from common import make_eval_env
+from benchmarks import coverage
+from benchmarks.common import make_eval_env
 
 
 @pytest.fixture
@@ -62,9 +61,9 @@ def test_command_line_on_a_gcsl_checkpoint(tmp_path, robotics_envs):
     checkpoints.mkdir(parents=True)
     model.save(checkpoints / "rl_model_200_steps.zip")
     output = tmp_path / "coverage.csv"
-    command = [sys.executable, coverage.__file__, "--episodes", "2", "--output", str(output),
+    command = [sys.executable, "-m", "benchmarks", "coverage", "--episodes", "2", "--output", str(output),
                "--run", "gcsl", str(checkpoints / "rl_model_200_steps.zip")]  # fmt: skip
-    result = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=Path(coverage.__file__).parents[1])
     assert result.returncode == 0, result.stderr[-2000:]
     with open(output) as file:
         (row,) = list(csv.DictReader(file))

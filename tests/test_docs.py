@@ -46,7 +46,7 @@ SCRIPT = re.compile(r"^# (?P<name>\w+\.py): (?P<command>python (?P=name)\b.*)$")
 NOT_RUN = {
     r"^pip install ": "installs packages; the tests run in the installed environment",
     r"^python -m pytest\b": "the test suite itself",
-    r"^(nice -n \d+ |PYTHONPATH=\S+ )*python benchmarks/": "a benchmark (minutes to hours); the docs quote its results",
+    r"^(nice -n \d+ |PYTHONPATH=\S+ )*python -m benchmarks\b": "a benchmark (minutes to hours); the docs quote its results",
     r"^mkdir /tmp/before$|^git archive ": "sets up the before/after throughput benchmark (a checkout of an old commit)",
 }
 

@@ -27,7 +27,7 @@ def ray_address():
 
 def test_two_runs_on_a_local_ray_cluster(tmp_path, ray_address):
     command = [
-        sys.executable, "benchmarks/figure3.py", "--ray-address", ray_address, "--seeds", "2", "--timesteps", "300",
+        sys.executable, "-m", "benchmarks", "figure3", "--ray-address", ray_address, "--seeds", "2", "--timesteps", "300",
         "--eval-freq", "150", "--eval-episodes", "2", "--algos", "gcsl", "--envs", "GoalFourRooms-v0",
         "--log-folder", str(tmp_path / "logs"), "--output", str(tmp_path / "summary.csv"),
     ]  # fmt: skip

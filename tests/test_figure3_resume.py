@@ -21,7 +21,7 @@ RUN = f"gcsl_GoalFourRooms-v0_seed0_n{BUDGET}"
 
 def _figure3(tmp_path: Path) -> list[str]:
     return [
-        sys.executable, "benchmarks/figure3.py", "--seeds", "1", "--timesteps", str(BUDGET), "--eval-freq",
+        sys.executable, "-m", "benchmarks", "figure3", "--seeds", "1", "--timesteps", str(BUDGET), "--eval-freq",
         str(EVAL_FREQ), "--eval-episodes", "2", "--algos", "gcsl", "--envs", "GoalFourRooms-v0",
         "--log-folder", str(tmp_path / "logs"), "--output", str(tmp_path / "summary.csv"),
     ]  # fmt: skip
@@ -96,7 +96,7 @@ def test_on_policy_run_resumes_at_a_rollout_boundary(tmp_path):
     # (128 here), so a run killed after one ends at 320 too. The sleep (a zoo callback) leaves time for the kill.
     state_dir = tmp_path / "state"
     command = [
-        sys.executable, "benchmarks/resumable_train.py", str(state_dir), "--eval-freq", "100", "--",
+        sys.executable, "-m", "benchmarks", "resumable_train", str(state_dir), "--eval-freq", "100", "--",
         "--algo", "trpo", "--env", "GoalFourRooms-v0", "--gym-packages", "sb3_gcsl.envs", "-conf",
         "zoo_hyperparams/trpo.yml", "--seed", "0", "-n", "300", "--eval-freq", "-1", "--num-threads", "1",
         "-f", str(tmp_path), "-params", "n_steps:64", "batch_size:64",

@@ -1,17 +1,12 @@
 """benchmarks/figure4.py: the models of the paper's Figure 4 and the rows of one run (tiny networks and budgets)."""
 
-import sys
-from pathlib import Path
-
 import pytest
 from stable_baselines3 import TD3
 
+from benchmarks import figure4
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.torch_layers import GoalImageExtractor
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import figure4
 
 # Lunar Lander renders with pygame: no OpenGL needed
 ENV_ID = "GoalLunarLanderContinuousImage-v0"

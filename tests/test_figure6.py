@@ -1,7 +1,6 @@
 """benchmarks/figure6.py: the Appendix A.5 initialisation of TD3-HER and the rows of one run."""
 
 import argparse
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -12,14 +11,11 @@ from stable_baselines3 import TD3
 from torch.nn import functional as F
 
 import sb3_gcsl.envs  # noqa: F401
+from benchmarks import common, figure6
 from sb3_gcsl import GCSLReplayBuffer
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.demonstrations import rollout_episodes
 from sb3_gcsl.envs.scripted import PusherScriptedPolicy
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import common
-import figure6
 
 
 def bc_loss(model: TD3, demos: list[dict]) -> float:
@@ -70,8 +66,7 @@ def test_zoo_kwargs_follow_the_hyperparameter_files():
 
 
 def test_a_stopped_run_resumes_after_its_initialisation(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, interrupt_training):
-    import resumable_train
-
+    from benchmarks import resumable_train
     from sb3_gcsl import GCSL
 
     args = argparse.Namespace(timesteps=300, eval_freq=100, demos=2, pretrain_steps=5, eval_episodes=2, state_dir=tmp_path)

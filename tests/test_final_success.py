@@ -6,8 +6,7 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import final_success
+from benchmarks import final_success
 
 BENCHMARKS = Path(final_success.__file__).parent
 
@@ -30,11 +29,16 @@ def test_table_of_figure3_and_ablation_rows(tmp_path):
         "E,tv,0,20,10,0.4,0.1,1\nE,tv,0,20,20,1.0,0.02,1\n"
     )
     paths = ["--summary", str(summary), "--variants-csv", str(variants)]
-    command = [sys.executable, str(BENCHMARKS / "final_success.py"), "--env", "E", "--budget", "20", *paths]
-    out = subprocess.run([*command, "--figure3", "td3", "--variants", "tv", "--last", "2"], capture_output=True, text=True)
+    command = [sys.executable, "-m", "benchmarks", "final_success", "--env", "E", "--budget", "20", *paths]
+    out = subprocess.run(
+        [*command, "--figure3", "td3", "--variants", "tv", "--last", "2"],
+        capture_output=True,
+        text=True,
+        cwd=BENCHMARKS.parent,
+    )
     assert out.returncode == 0, out.stderr
     td3, tv = [line for line in out.stdout.splitlines() if "figure3.py" in line or "ablation.py" in line]
     assert "| 2 | 20 | 0.90, 0.90 | 0.90 ± 0.00 | 0.70 ± 0.00 |" in td3 and "0.90 [0.83, 0.94]" in td3  # 90 of 100 episodes
     assert "| 1 | 20 | 1.00 |" in tv
-    missing = subprocess.run([*command, "--figure3", "gcsl"], capture_output=True, text=True)
+    missing = subprocess.run([*command, "--figure3", "gcsl"], capture_output=True, text=True, cwd=BENCHMARKS.parent)
     assert missing.returncode == 2 and "has no 'gcsl' runs on E at budget 20" in missing.stderr

@@ -14,7 +14,18 @@ pytestmark = pytest.mark.slow
 
 def test_command_writes_the_components():
     output = "horizon_cost_test.csv"
-    command = [sys.executable, "benchmarks/horizon_cost.py", "--env", "GoalFourRooms-v0", "--rounds", "2", "--warmup", "200"]
+    command = [
+        sys.executable,
+        "-m",
+        "benchmarks",
+        "horizon_cost",
+        "--env",
+        "GoalFourRooms-v0",
+        "--rounds",
+        "2",
+        "--warmup",
+        "200",
+    ]
     command += ["--gradient-steps", "2", "--act-calls", "2", "--output", output]
     path = ROOT / "benchmarks" / "results" / output
     try:

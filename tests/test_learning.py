@@ -100,8 +100,7 @@ def test_the_shipped_point_maze_entry_reaches_goals(tmp_path, robotics_envs):
     0.78, 0.82, 0.80). On the same goals the zero action reaches 0.00 and uniformly random actions 0.02 to 0.10
     (``benchmarks/results/reference_policies.csv``). The threshold 0.6 keeps a margin under the worst seed.
     """
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from common import evaluate_model
+    from benchmarks.common import evaluate_model
 
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "wgcsl", "--env", "PointMaze_UMaze-v3", "--gym-packages",

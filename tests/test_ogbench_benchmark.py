@@ -12,10 +12,8 @@ import torch as th
 pytest.importorskip("ogbench")
 
 import sb3_gcsl.envs.ogbench as ogbench_envs
+from benchmarks import ogbench_offline
 from sb3_gcsl import GCSL
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import ogbench_offline
 
 BENCHMARKS = Path(ogbench_offline.__file__).parent
 
@@ -129,13 +127,14 @@ def test_a_stopped_run_resumes_from_its_checkpoint(tiny: dict[str, Path], tmp_pa
 def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], tmp_path: Path):
     figure, doc = tmp_path / "ogbench.png", tmp_path / "ogbench.md"
     doc.write_text("intro\n\n<!-- ogbench-results:begin -->\nold\n<!-- ogbench-results:end -->\n\nafter\n")
-    command = [sys.executable, str(BENCHMARKS / "plot_ogbench.py"), "--csv", str(tiny["output"]), "--output", str(figure)]
+    command = [sys.executable, "-m", "benchmarks", "plot_ogbench", "--csv", str(tiny["output"]), "--output", str(figure)]
     result = subprocess.run(
         [*command, "--doc", str(doc)],
         capture_output=True,
         text=True,
         timeout=300,
         check=False,
+        cwd=BENCHMARKS.parent,
     )
     assert result.returncode == 0, result.stderr[-3000:]
     assert figure.stat().st_size > 0 and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

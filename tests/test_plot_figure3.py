@@ -22,7 +22,7 @@ def _rows(algo: str, env: str, budget: int, machine: str | None = None) -> list[
 
 def _plot(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
     command = [
-        sys.executable, "benchmarks/plot_figure3.py", "--summary", str(tmp_path / "summary.csv"),
+        sys.executable, "-m", "benchmarks", "plot_figure3", "--summary", str(tmp_path / "summary.csv"),
         "--figure-dir", str(tmp_path / "figures"), "--results", str(tmp_path / "RESULTS.md"), *args,
     ]  # fmt: skip
     return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
@@ -45,11 +45,11 @@ def test_sections_of_two_budget_sets(tmp_path):
     first = text[text.index("<!-- figure3:begin -->") : text.index("<!-- figure3:end -->")]
     paper = text[text.index("<!-- figure3-paper:begin -->") : text.index("<!-- figure3-paper:end -->")]
     assert "| GoalFourRooms-v0 | TRPO | 2 | 1000 | 0.55 ± 0.05 |" in first and "200000" not in first
-    assert "not recorded" in first and "python benchmarks/plot_figure3.py --budgets 1000`" in first
+    assert "not recorded" in first and "python -m benchmarks plot_figure3 --budgets 1000`" in first
     # pushing's 200000 is not its file's budget (1e6), navigation's is: two benchmark commands
     assert "| GoalPusher-v0 | GCSL | 2 | 200000 |" in paper and "| GoalFourRooms-v0 | TD3-HER (paper) | 2 |" in paper
     assert "CPU X, nproc = 2 (2 runs); CPU Y (2 runs)" in paper and "TRPO" not in paper
-    assert "python benchmarks/figure3.py --seeds 2 --eval-freq 100000 --algos td3 --envs GoalFourRooms-v0\n" in paper
+    assert "python -m benchmarks figure3 --seeds 2 --eval-freq 100000 --algos td3 --envs GoalFourRooms-v0\n" in paper
     assert "--timesteps 200000 --eval-freq 100000 --algos gcsl --envs GoalPusher-v0\n" in paper
     assert "-n 200000 --save-freq 100000" in paper
     for name in ("figure3_success.png", "figure3_distance.png", "figure3_paper_success.png"):
@@ -62,8 +62,7 @@ def test_sections_of_two_budget_sets(tmp_path):
 
 
 def test_an_algorithm_has_one_colour_in_every_panel(tmp_path, monkeypatch):
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    import plot_figure3
+    from benchmarks import plot_figure3
 
     # TRPO is the second line of the first panel and the third of the second
     rows = [*_rows("gcsl", "GoalFourRooms-v0", 1000), *_rows("trpo", "GoalFourRooms-v0", 1000)]
@@ -81,8 +80,7 @@ def test_an_algorithm_has_one_colour_in_every_panel(tmp_path, monkeypatch):
 
 
 def test_a_command_per_seed_count():
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    import plot_figure3
+    from benchmarks import plot_figure3
 
     # GCSL with seeds 0 and 1, TD3-HER with seed 1 only: each command runs exactly the seeds in the table
     rows = _rows("gcsl", "GoalFourRooms-v0", 200000) + _rows("td3", "GoalFourRooms-v0", 200000)
@@ -90,7 +88,7 @@ def test_a_command_per_seed_count():
     summary = summary[(summary.algo == "gcsl") | (summary.seed == 1)]
     commands, zoo_commands = plot_figure3.benchmark_commands(summary, 10000)
     assert commands == [
-        "python benchmarks/figure3.py --seeds 2 --algos gcsl --envs GoalFourRooms-v0",
-        "python benchmarks/figure3.py --seeds 1 --first-seed 1 --algos td3 --envs GoalFourRooms-v0",
+        "python -m benchmarks figure3 --seeds 2 --algos gcsl --envs GoalFourRooms-v0",
+        "python -m benchmarks figure3 --seeds 1 --first-seed 1 --algos td3 --envs GoalFourRooms-v0",
     ]
     assert [command.split()[4] for command in zoo_commands] == ["gcsl", "td3"]

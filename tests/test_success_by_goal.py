@@ -7,10 +7,8 @@ from pathlib import Path
 import numpy as np
 
 import sb3_gcsl.envs  # noqa: F401
+from benchmarks import success_by_goal
 from sb3_gcsl import GCSL
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import success_by_goal
 
 
 class ZeroAction:
@@ -35,9 +33,12 @@ def test_lunar_lander_goals_are_split_into_landed_and_hovering():
 def test_command_line_on_four_rooms(tmp_path):
     path = tmp_path / "model.zip"
     GCSL("MultiInputPolicy", "GoalFourRooms-v0", seed=0).save(path)
-    script = Path(success_by_goal.__file__)
     result = subprocess.run(
-        [sys.executable, str(script), "--episodes", "8", "--sampled", str(path)], capture_output=True, text=True, timeout=300
+        [sys.executable, "-m", "benchmarks", "success_by_goal", "--episodes", "8", "--sampled", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=Path(success_by_goal.__file__).parents[1],
     )
     assert result.returncode == 0, result.stderr[-2000:]
     assert "| model (0 steps, greedy) | bottom-left (start) |" in result.stdout and "sampled) | all | 8 |" in result.stdout

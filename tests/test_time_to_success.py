@@ -1,12 +1,8 @@
 """benchmarks/time_to_success.py: the time-to-target summary (no training)."""
 
-import sys
-from pathlib import Path
-
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import time_to_success
+from benchmarks import time_to_success
 
 
 def rows(learner: str, seed: int, curve: list[tuple[int, float, float]]) -> list[dict]:

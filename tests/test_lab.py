@@ -1,0 +1,33 @@
+"""The lab's one entry point (``python -m benchmarks``) and its declarative suites."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+from benchmarks.__main__ import modules, shown
+from benchmarks.suites import SUITES, all_tables
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def lab(*args: str) -> str:
+    result = subprocess.run([sys.executable, "-m", "benchmarks", *args], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    return result.stdout
+
+
+def test_every_suite_command_names_a_module_of_the_lab():
+    commands = [command for suite in SUITES.values() for command in (*suite.runs, *suite.tables)]
+    assert commands and {command[0] for command in commands} <= set(modules())
+    assert all(command[0].startswith("plot_") for command in all_tables())
+
+
+def test_list_and_dry_runs_print_the_commands():
+    assert all(name in lab("--list") for name in SUITES)
+    printed = lab("suite", "robotics", "--dry-run").splitlines()
+    assert printed == [f"+ {shown(command)}" for command in (*SUITES["robotics"].runs, *SUITES["robotics"].tables)]
+    assert lab("tables", "--dry-run").splitlines() == [f"+ {shown(command)}" for command in all_tables()]
+
+
+def test_a_module_runs_with_its_own_command_line():
+    assert "--budgets" in lab("plot_figure3", "--help")
