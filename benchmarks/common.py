@@ -640,8 +640,3 @@ def steps_per_second(env: Any, n_steps: int, horizon: int, seed: int = 0) -> flo
     return n_steps / (time.perf_counter() - start)
 
 
-def register_test_envs() -> None:
-    """Register the test suite's small goal envs (``PointGoal-v0`` and others, ``tests/goal_envs.py``)."""
-    if str(REPO) not in sys.path:
-        sys.path.insert(0, str(REPO))  # the scripts run as files: the repository root is not on sys.path
-    import tests.goal_envs  # noqa: F401

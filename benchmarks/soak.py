@@ -4,9 +4,9 @@ The buffer is allocated with ``np.zeros``, whose pages the OS maps lazily, so th
 once it is full (and overwrites its oldest transitions) the RSS must stay flat. The script writes the RSS curve to a
 CSV and a PNG and prints the spread of the RSS after the buffer is full.
 
-To reach 1M steps on a small CPU, it trains a small net ([64, 64]) with one gradient step per episode (20 env steps)
-instead of the default one per env step, on ``PointGoal-v0`` (tests/goal_envs.py: a point that moves towards a goal,
-no physics engine).
+To reach 1M steps on a small CPU, it trains a small net ([64, 64]) with one gradient step per episode (50 env steps)
+instead of the default one per env step, on ``GoalFourRooms-v0`` (the paper's four-rooms navigation, no physics
+engine).
 
 Usage: ``nice -n 10 python -m benchmarks soak [--steps 1000000] [--buffer-size 100000]``
 """
@@ -19,7 +19,8 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 
-from benchmarks.common import REPO, RESULTS_DIR, register_test_envs, save_figure, write_csv
+import sb3_gcsl.envs  # noqa: F401  (registers GoalFourRooms-v0)
+from benchmarks.common import REPO, RESULTS_DIR, save_figure, write_csv
 from sb3_gcsl import GCSL
 from sb3_gcsl.common.validation import positive_int
 
@@ -85,7 +86,7 @@ def plot(rows: list[tuple[int, float, float, bool]], buffer_size: int, path: Pat
     ax.set_xlabel("env steps")
     ax.set_ylabel("RSS (MiB)")
     ax.set_ylim(0, max(rss) * 1.15)
-    ax.set_title("GCSL soak on PointGoal-v0: resident memory")
+    ax.set_title("GCSL soak on GoalFourRooms-v0: resident memory")
     ax.legend(loc="lower right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -102,10 +103,9 @@ def main() -> None:
     args = parser.parse_args()
 
     th.set_num_threads(1)
-    register_test_envs()
     model = GCSL(
         "MultiInputPolicy",
-        "PointGoal-v0",
+        "GoalFourRooms-v0",
         buffer_size=args.buffer_size,
         gradient_steps=1,
         policy_kwargs=dict(net_arch=[64, 64]),

@@ -82,15 +82,24 @@ def test_each_module_imports_alone():
     assert result.returncode == 0, result.stderr[-3000:]
 
 
-def test_the_library_imports_neither_the_lab_nor_the_tests():
+def _imported_roots(paths) -> set[str]:
+    """The top-level packages that the given Python files import (absolute imports)."""
     roots = set()
-    for path in _modules().values():
+    for path in paths:
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Import):
                 roots.update(alias.name.split(".")[0] for alias in node.names)
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
                 roots.add(node.module.split(".")[0])
-    assert not roots & {"benchmarks", "tests"}
+    return roots
+
+
+def test_the_library_imports_neither_the_lab_nor_the_tests():
+    assert not _imported_roots(_modules().values()) & {"benchmarks", "tests"}
+
+
+def test_the_lab_does_not_import_the_tests():
+    assert "tests" not in _imported_roots(sorted((PACKAGE.parent / "benchmarks").rglob("*.py")))
 
 
 def test_no_library_file_is_over_600_lines():
