@@ -197,6 +197,38 @@ SUITES: dict[str, Suite] = {
         runs=_robotics_runs(),
         tables=(("plot_robotics",),),
     ),
+    "recipe-screen": Suite(
+        "Which configuration should be the default: candidates on the short offline suite, 25,000 gradient steps, "
+        "2 seeds",
+        runs=tuple(
+            (
+                "ogbench_offline",
+                "--datasets",
+                "pointmaze-medium-navigate-v0",
+                "pointmaze-medium-stitch-v0",
+                "--gradient-steps",
+                "25000",
+                "--eval-at",
+                "10000",
+                "--output",
+                "benchmarks/results/screen_offline.csv",
+                "--seeds",
+                seed,
+                "--variants",
+                *variants,
+                *batch,
+            )
+            for seed in ("0", "1")
+            for variants, batch in (
+                (
+                    ("time-varying-5bins-future", "time-varying-9bins", "time-invariant-5bins", "time-varying-5bins"),
+                    (),
+                ),
+                (("ogbench-gcbc",), ("--batch-size", "1024")),
+                (("wgcsl-5bins",), ()),
+            )
+        ),
+    ),
     "references": Suite(
         "Policies that learn nothing (uniform random, the zero action) under the paper's protocol (docs/RESULTS.md)",
         runs=(("reference_policies",),),
