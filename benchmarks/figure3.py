@@ -9,6 +9,10 @@ The rows (``--algos``), each a hyperparameter file ``zoo_hyperparams/NAME.yml`` 
 - ``td3_sb3her``: "TD3 + SB3 HER", TD3 with SB3's own ``HerReplayBuffer`` (``--algo td3``), what SB3 users run;
 - ``trpo``: TRPO (sb3-contrib) on the paper's indicator reward.
 
+The other rows of :data:`METHODS` are variants of these for docs/robotics.md, and the ``screen_*`` rows are the
+candidates for the library's defaults (the ``recipe-screen`` suite): each on gcsl.yml's entry with the default
+``policy_kwargs``, so that the paper's tasks also get the library's defaults there.
+
 Every (row, env) pair with an entry in the row's file (GCSL also has GoalLunarLander-v0, with discrete actions, which
 TD3 cannot take) is trained for each seed with the training a user gets from::
 
@@ -146,6 +150,29 @@ METHODS = {
         Method("wgcsl_half", "wgcsl", "WGCSL, 1 gradient step per 2 env steps", "wgcsl", HALF_UPDATES),
         # the runs of the defaults, evaluated with actions sampled from the policy (what it was trained to imitate)
         Method("gcsl_sampled", "gcsl", "GCSL, sampled actions at evaluation", evaluates="gcsl", deterministic=False),
+        # Candidates for the defaults (the recipe screen), each on the library's defaults on every env (gcsl.yml's
+        # entries with the default policy_kwargs, also where the entry is the paper's), WGCSL with half the updates
+        Method("screen_gcsl", "gcsl", "defaults", "gcsl", (("policy_kwargs", "dict()"),)),
+        Method("screen_gcsl_sampled", "gcsl", "defaults, sampled evaluation", evaluates="screen_gcsl", deterministic=False),
+        Method("screen_gcsl_5bins", "gcsl", "5 bins", "gcsl", (("policy_kwargs", "dict(n_bins=5)"),)),
+        Method(
+            "screen_gcsl_future",
+            "gcsl",
+            "state-then-future goals",
+            "gcsl",
+            (("policy_kwargs", "dict()"), ("replay_buffer_kwargs", "dict(goal_sampling='future')")),
+        ),
+        Method("screen_wgcsl", "wgcsl", "WGCSL weights", "gcsl", (("policy_kwargs", "dict()"), *HALF_UPDATES)),
+        Method(
+            "screen_wgcsl_sampled", "wgcsl", "WGCSL weights, sampled evaluation", evaluates="screen_wgcsl", deterministic=False
+        ),
+        Method(
+            "screen_wgcsl_5bins",
+            "wgcsl",
+            "WGCSL weights, 5 bins",
+            "gcsl",
+            (("policy_kwargs", "dict(n_bins=5)"), *HALF_UPDATES),
+        ),
     )
 }
 ALGOS = tuple(METHODS)

@@ -32,6 +32,16 @@ ROBOTICS_RUNS = {
     "PointMaze_Medium-v3": ("200000", {"gcsl": 3, "td3_sb3her": 3, "wgcsl_half": 3, "sac_sb3her": 1}),
     "FetchPush-v4": ("200000", {"gcsl": 3, "td3_sb3her": 3, "wgcsl_half": 3, "sac_sb3her": 1}),
 }
+# The online candidates for the defaults (benchmarks/figure3.py's screen_* rows)
+SCREEN_ONLINE = (
+    "screen_gcsl",
+    "screen_gcsl_sampled",
+    "screen_wgcsl",
+    "screen_wgcsl_sampled",
+    "screen_gcsl_5bins",
+    "screen_wgcsl_5bins",
+    "screen_gcsl_future",
+)
 
 
 @dataclass(frozen=True)
@@ -198,8 +208,8 @@ SUITES: dict[str, Suite] = {
         tables=(("plot_robotics",),),
     ),
     "recipe-screen": Suite(
-        "Which configuration should be the default: candidates on the short offline suite, 25,000 gradient steps, "
-        "2 seeds",
+        "Which configuration should be the default: candidates on the short suite (offline: 25,000 gradient steps; "
+        "online: PointMaze_UMaze-v3 and GoalPusher-v0 at 5e4, FetchReach-v4 at 2e4), 2 seeds",
         runs=tuple(
             (
                 "ogbench_offline",
@@ -226,6 +236,34 @@ SUITES: dict[str, Suite] = {
                 ),
                 (("ogbench-gcbc",), ("--batch-size", "1024")),
                 (("wgcsl-5bins",), ()),
+            )
+        )
+        + tuple(
+            (
+                "figure3",
+                "--seeds",
+                "1",
+                "--first-seed",
+                seed,
+                "--timesteps",
+                timesteps,
+                "--eval-freq",
+                eval_freq,
+                "--algos",
+                *SCREEN_ONLINE,
+                "--envs",
+                *envs,
+                "--jobs",
+                "1",
+                "--log-folder",
+                "logs/screen",
+                "--output",
+                "benchmarks/results/screen_online.csv",
+            )
+            for seed in ("0", "1")
+            for timesteps, eval_freq, envs in (
+                ("50000", "10000", ("PointMaze_UMaze-v3", "GoalPusher-v0")),
+                ("20000", "5000", ("FetchReach-v4",)),
             )
         ),
     ),
