@@ -21,6 +21,7 @@ between ``<!-- figure3-NAME:begin -->`` and ``<!-- figure3-NAME:end -->``, with 
 import argparse
 import os
 import shlex
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -217,6 +218,19 @@ def longest_runs(summary: pd.DataFrame) -> pd.DataFrame:
     return summary[summary["budget"] == largest]
 
 
+def select(summary: pd.DataFrame, budgets: Sequence[int] | None) -> pd.DataFrame:
+    """
+    :param summary: the rows of ``summary.csv``
+    :param budgets: only the runs of these budgets (None: all)
+    :return: Figure 3's rows (its envs and algos), each run's longest (:func:`longest_runs`)
+    """
+    summary = summary.reindex(columns=SUMMARY_COLUMNS)  # files from before the machine column
+    summary = summary[summary["env"].isin(ENVS) & summary["algo"].isin(ALGOS)]
+    if budgets:
+        summary = summary[summary["budget"].isin(budgets)]
+    return longest_runs(summary)
+
+
 def write_results(section: str, path: Path, tag: str | None = None) -> None:
     """
     :param section: the generated Markdown, markers included
@@ -241,13 +255,9 @@ def main() -> None:
     parser.add_argument("--tag", help="write the section and figures named TAG (default: the first section)")
     args = parser.parse_args()
 
-    summary = pd.read_csv(args.summary).reindex(columns=SUMMARY_COLUMNS)  # files from before the machine column
-    summary = summary[summary["env"].isin(ENVS) & summary["algo"].isin(ALGOS)]
-    if args.budgets:
-        summary = summary[summary["budget"].isin(args.budgets)]
+    summary = select(pd.read_csv(args.summary), args.budgets)
     if summary.empty:
         parser.error(f"{args.summary} has no Figure 3 runs of the budgets {args.budgets}")
-    summary = longest_runs(summary)
     for metric, (_, suffix) in METRICS.items():
         plot_metric(summary, metric, args.figure_dir / figure_name(args.tag, suffix))
     write_results(results_section(summary, args.figure_dir, args.tag), args.results, args.tag)

@@ -1,0 +1,37 @@
+"""The docs' generated tables are what their generators make of the result CSVs now (no stale or hand-edited table)."""
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from benchmarks import plot_figure3, plot_ogbench, plot_robotics
+from benchmarks.common import RESULTS_DIR
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def between(path: Path, begin: str, end: str) -> str:
+    """:return: the text of ``path`` between the markers (exclusive), as ``write_between_markers`` writes it"""
+    text = path.read_text()
+    assert begin in text and end in text, f"{path.name} lost its markers {begin} ... {end}"
+    return text[text.index(begin) + len(begin) + 1 : text.index(end) - 1]
+
+
+def test_ogbench_tables_are_the_csv():
+    results = plot_ogbench.select(pd.read_csv(RESULTS_DIR / "ogbench.csv"))
+    assert plot_ogbench.tables(results) == between(DOCS / "ogbench.md", plot_ogbench.BEGIN, plot_ogbench.END)
+
+
+def test_robotics_tables_are_the_csv():
+    results = plot_robotics.select(pd.read_csv(RESULTS_DIR / "robotics.csv"))
+    assert plot_robotics.tables(results) == between(DOCS / "robotics.md", plot_robotics.BEGIN, plot_robotics.END)
+
+
+@pytest.mark.parametrize("tag, budgets", [("paper", [200_000, 1_000_000]), (None, [15_000])])
+def test_figure3_sections_are_the_csv(tag, budgets):
+    summary = plot_figure3.select(pd.read_csv(RESULTS_DIR / "summary.csv"), budgets)
+    section = plot_figure3.results_section(summary, DOCS / "figures", tag)
+    begin, end = plot_figure3.markers(tag)
+    text = (DOCS / "RESULTS.md").read_text()
+    assert section == text[text.index(begin) : text.index(end) + len(end)]
