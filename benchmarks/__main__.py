@@ -12,14 +12,25 @@ from pathlib import Path
 from benchmarks.suites import SUITES, Command, all_tables
 
 REPO = Path(__file__).resolve().parents[1]
+LAB = Path(__file__).resolve().parent
 # Modules that are not command lines of their own
 LIBRARY_MODULES = ("common", "suites")
 
 
-def modules() -> list[str]:
-    """:return: the package's modules that have a command line"""
-    names = [module.name for module in pkgutil.iter_modules([str(Path(__file__).parent)])]
-    return sorted(name for name in names if not name.startswith("_") and name not in LIBRARY_MODULES)
+def modules() -> dict[str, str]:
+    """
+    :return: the modules that have a command line, by name (unique over the lab): the dotted path of each, in its
+        suite's folder (``paper``, ``offline``, ``robotics``, ``speed``) or at the top (``resumable_train``)
+    """
+    found = {}
+    for module in pkgutil.walk_packages([str(LAB)], prefix="benchmarks."):
+        name = module.name.rsplit(".", 1)[-1]
+        if module.ispkg or name.startswith("_") or name in LIBRARY_MODULES:
+            continue
+        if name in found:
+            raise RuntimeError(f"Two lab modules are named {name}: {found[name]} and {module.name}; rename one.")
+        found[name] = module.name
+    return dict(sorted(found.items()))
 
 
 def shown(command: Command) -> str:
@@ -44,9 +55,13 @@ def list_all() -> None:
     """Print the suites with their questions and numbers of runs, then the modules."""
     print("suites (python -m benchmarks suite NAME):")
     for name, suite in SUITES.items():
-        print(f"  {name:16} {len(suite.runs):3} run command(s)  {suite.question}")
-    print("modules (python -m benchmarks MODULE --help):")
-    print("  " + " ".join(modules()))
+        print(f"  {name:22} {len(suite.runs):3} run command(s)  {suite.question}")
+    print("modules (python -m benchmarks MODULE --help), by folder:")
+    by_folder: dict[str, list[str]] = {}
+    for name, dotted in modules().items():
+        by_folder.setdefault(dotted.split(".")[1] if dotted.count(".") > 1 else ".", []).append(name)
+    for folder, names in by_folder.items():
+        print(f"  {folder:9} {' '.join(names)}")
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -57,7 +72,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     if argv and argv[0] in modules():
         # A module's own command line: it parses the rest
         sys.argv = [f"python -m benchmarks {argv[0]}", *argv[1:]]
-        runpy.run_module(f"benchmarks.{argv[0]}", run_name="__main__", alter_sys=True)
+        runpy.run_module(modules()[argv[0]], run_name="__main__", alter_sys=True)
         return
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
     parser.add_argument("--list", action="store_true", help="list the suites and the modules")

@@ -638,5 +638,3 @@ def steps_per_second(env: Any, n_steps: int, horizon: int, seed: int = 0) -> flo
         if terminated or truncated or step % horizon == 0:
             env.reset()
     return n_steps / (time.perf_counter() - start)
-
-

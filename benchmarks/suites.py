@@ -32,7 +32,7 @@ ROBOTICS_RUNS = {
     "PointMaze_Medium-v3": ("200000", {"gcsl": 3, "td3_sb3her": 3, "wgcsl_half": 3, "sac_sb3her": 1}),
     "FetchPush-v4": ("200000", {"gcsl": 3, "td3_sb3her": 3, "wgcsl_half": 3, "sac_sb3her": 1}),
 }
-# The online candidates for the defaults (benchmarks/figure3.py's screen_* rows)
+# The online candidates for the defaults (benchmarks/paper/figure3.py's screen_* rows)
 SCREEN_ONLINE = (
     "screen_gcsl",
     "screen_gcsl_sampled",
@@ -42,6 +42,52 @@ SCREEN_ONLINE = (
     "screen_wgcsl_5bins",
     "screen_gcsl_future",
 )
+
+
+def checkpoints(run_folder: str, *steps: int, state: str = "run_state/") -> tuple[str, ...]:
+    """
+    :param run_folder: a run's log folder
+    :param steps: the checkpoints' steps
+    :param state: the folder of the checkpoints' folder inside ``run_folder`` (``resumable_train``'s, or none)
+    :return: the paths of that run's checkpoints
+    """
+    return tuple(f"{run_folder}/{state}checkpoints/rl_model_{step}_steps.zip" for step in steps)
+
+
+def figure3_run(algo: str, env: str, seed: int = 0, timesteps: int = 200_000, folder: str = "logs/figure3") -> str:
+    """:return: the log folder of one of figure3's runs (its naming: ``ALGO_ENV_seedS_nTIMESTEPS``)"""
+    return f"{folder}/{algo}_{env}_seed{seed}_n{timesteps}"
+
+
+def success_by_goal(env: str, algo: str, checkpoint: tuple[str, ...], sampled: bool = False) -> Command:
+    """:return: the ``success_by_goal`` command of 200 episodes on checkpoints of seed 0"""
+    return (
+        "success_by_goal",
+        "--env",
+        env,
+        "--algo",
+        algo,
+        "--seed",
+        "0",
+        "--episodes",
+        "200",
+        *(("--sampled",) if sampled else ()),
+        *checkpoint,
+    )
+
+
+def action_saturation(env: str, run_folder: str, steps: tuple[int, ...], seed: int = 0, state: str = "run_state/") -> Command:
+    """:return: the ``action_saturation`` command of TD3 checkpoints"""
+    return (
+        "action_saturation",
+        "--algo",
+        "td3",
+        "--env",
+        env,
+        "--seed",
+        str(seed),
+        *checkpoints(run_folder, *steps, state=state),
+    )
 
 
 @dataclass(frozen=True)
@@ -275,9 +321,163 @@ SUITES: dict[str, Suite] = {
         "Wall-clock and CPU time of GCSL and TD3 + SB3 HER to 0.8 success (docs/RESULTS.md)",
         runs=(("time_to_success", "--envs", "GoalFourRooms-v0", "FetchReach-v4", "--seeds", "3", "--eval-freq", "1000"),),
     ),
+    "figure4": Suite(
+        "The paper's Figure 4: GCSL against TD3-HER (paper) from images, 3 seeds (docs/images.md; not run: about a "
+        "thousand CPU-hours per seed on a CPU)",
+        runs=(("figure4", "--seeds", "0", "1", "2", "--jobs", "2"),),
+        tables=(("plot_figure4",),),
+    ),
+    "diagnostics": Suite(
+        "Why the paper-budget runs end where they do: success by kind of goal, saturated TD3 actions, final success with "
+        "intervals, the Lunar Landers' reachable goals (docs/notes/figure3_*.md, figure6_demonstrations.md, "
+        "authors_code.md); reads the checkpoints of the figure3, ablations and figure6 suites, so run those first",
+        runs=(
+            success_by_goal(
+                "GoalFourRooms-v0", "gcsl", checkpoints(figure3_run("gcsl", "GoalFourRooms-v0"), 200_000), sampled=True
+            ),
+            success_by_goal(
+                "GoalLunarLanderContinuous-v0",
+                "gcsl",
+                checkpoints(figure3_run("gcsl", "GoalLunarLanderContinuous-v0"), 200_000),
+            ),
+            success_by_goal(
+                "GoalLunarLander-v0", "gcsl", checkpoints(figure3_run("gcsl", "GoalLunarLander-v0"), 200_000), sampled=True
+            ),
+            success_by_goal(
+                "GoalLunarLanderContinuous-v0",
+                "td3",
+                checkpoints(figure3_run("td3", "GoalLunarLanderContinuous-v0"), 50_000, 200_000),
+            ),
+            (
+                "success_by_goal",
+                "--episodes",
+                "200",
+                "--labels",
+                "discount",
+                "plain",
+                "--",
+                *checkpoints("logs/ablation/GoalFourRooms-v0/sampled,_relabel_discount_0.98/s0_n40000", 40_000, state=""),
+                *checkpoints(figure3_run("gcsl", "GoalFourRooms-v0"), 40_000),
+            ),
+            action_saturation(
+                "GoalLunarLanderContinuous-v0",
+                figure3_run("td3", "GoalLunarLanderContinuous-v0"),
+                (50_000, 100_000, 150_000, 200_000),
+            ),
+            action_saturation("GoalPusher-v0", figure3_run("td3", "GoalPusher-v0"), (70_000, 100_000, 200_000)),
+            action_saturation(
+                "GoalPusher-v0",
+                figure3_run("td3", "GoalPusher-v0", seed=1),
+                (10_000, 20_000, 40_000, 70_000, 100_000, 200_000),
+                seed=1,
+            ),
+            action_saturation(
+                "GoalPusher-v0", figure3_run("td3", "GoalPusher-v0", timesteps=1_000_000), (200_000, 500_000, 1_000_000)
+            ),
+            action_saturation("GoalPusher-v0", figure3_run("td3_sb3her", "GoalPusher-v0"), (70_000, 100_000, 200_000)),
+            action_saturation(
+                "GoalPusher-v0",
+                "logs/figure6/td3_demos_s0_n100000_e10000_demos200_pretrain5000",
+                tuple(range(10_000, 100_001, 10_000)),
+                state="",
+            ),
+            action_saturation(
+                "GoalPusher-v0", "logs/figure6/td3_s0_n100000_e10000", tuple(range(10_000, 100_001, 10_000)), state=""
+            ),
+            (
+                "final_success",
+                "--env",
+                "GoalFourRooms-v0",
+                "--budget",
+                "200000",
+                "--figure3",
+                "gcsl",
+                "td3",
+                "--variants",
+                "sampled, time-varying",
+            ),
+            (
+                "final_success",
+                "--env",
+                "GoalFourRooms-v0",
+                "--budget",
+                "40000",
+                "--variants",
+                "sampled (paper's text)",
+                "greedy (authors' code)",
+                "sampled, authors' navigation speed (0.3 m/s)",
+                "greedy, authors' navigation speed (0.3 m/s)",
+            ),
+            ("lunar_lander_reachability",),
+        ),
+    ),
+    "pointmaze-diagnostics": Suite(
+        "Why GCSL trails on PointMaze: success by kind of goal and the data collector's coverage (docs/notes/pointmaze.md); "
+        "reads the robotics suite's checkpoints, so run it first",
+        runs=(
+            *(
+                success_by_goal(
+                    "PointMaze_UMaze-v3",
+                    algo,
+                    checkpoints(figure3_run(run, "PointMaze_UMaze-v3", timesteps=100_000, folder="logs/robotics"), 100_000),
+                    sampled=algo == "gcsl",
+                )
+                for algo, run in (("gcsl", "gcsl"), ("wgcsl", "wgcsl"), ("td3", "td3_sb3her"))
+            ),
+            (
+                "coverage",
+                "--env",
+                "PointMaze_UMaze-v3",
+                "--seed",
+                "0",
+                "--episodes",
+                "20",
+                "--run",
+                "gcsl",
+                *checkpoints(
+                    figure3_run("gcsl", "PointMaze_UMaze-v3", timesteps=100_000, folder="logs/robotics"),
+                    10_000,
+                    30_000,
+                    50_000,
+                    100_000,
+                ),
+                "--run",
+                "td3",
+                *checkpoints(
+                    figure3_run("td3_sb3her", "PointMaze_UMaze-v3", timesteps=100_000, folder="logs/robotics"),
+                    *tuple(range(10_000, 100_001, 10_000)),
+                ),
+            ),
+        ),
+    ),
+    "baselines-diagnostics": Suite(
+        "TRPO's batch size (docs/zoo.md, docs/notes/baselines.md)",
+        runs=(
+            (
+                "trpo_batch_sweep",
+                "--timesteps",
+                "36864",
+                "--n-steps",
+                "1024",
+                "2048",
+                "4096",
+                "--log-folder",
+                "logs/trpo_sweep",
+            ),
+        ),
+    ),
     "speed": Suite(
         "Throughput and memory of GCSL against SB3's TD3 + HerReplayBuffer (docs/benchmarks.md)",
-        runs=(("throughput",), ("memory",), ("horizon_cost",), ("image_throughput",), ("image_envs",), ("soak",)),
+        runs=(
+            ("throughput",),
+            ("memory",),
+            ("horizon_cost",),
+            ("image_throughput",),
+            ("image_envs",),
+            ("image_malloc",),
+            ("soak",),
+            ("zoo_hook_startup",),
+        ),
     ),
 }
 

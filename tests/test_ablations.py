@@ -1,4 +1,4 @@
-"""The paper's ablations (Appendix A.4, Figure 7) as ``benchmarks/ablation.py`` configures them: each does what it says."""
+"""The paper's ablations (Appendix A.4, Figure 7) as ``benchmarks.paper.ablation`` configures them: each does what it says."""
 
 import sys
 from pathlib import Path
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import torch as th
 
-from benchmarks import ablation
+from benchmarks.paper import ablation
 from sb3_gcsl import GCSL
 from tests import goal_envs  # noqa: F401  (registers PointGoal-v0)
 
@@ -117,11 +117,11 @@ def test_a_worker_registers_gymnasium_robotics_envs(tmp_path: Path):
     import subprocess
 
     code = (
-        "import pathlib; from benchmarks import ablation; "
+        "import pathlib; from benchmarks.paper import ablation; "
         f"rows = ablation.run('FetchReach-v4', \"sampled (paper's text)\", 0, 50, 50, pathlib.Path({str(tmp_path)!r})); "
         "print(rows[-1]['eval_timesteps'])"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(ablation.__file__).parents[1])
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(__file__).resolve().parents[1])
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split()[-1] == "50"
 
@@ -184,7 +184,7 @@ def test_figure3_runs_of_the_baselines_settings_stand_for_it(tmp_path: Path, mon
 
 
 def test_figure7_plot_draws_the_baseline_from_figure3(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys):
-    from benchmarks import plot_ablation
+    from benchmarks.paper import plot_ablation
 
     variants, figure = tmp_path / "variants.csv", tmp_path / "figure7.png"
     rows = [("gcsl", "GoalFourRooms-v0", 0, 200000, 100000, 0.6), ("gcsl", "GoalFourRooms-v0", 0, 200000, 200000, 0.8)]
@@ -206,7 +206,7 @@ def test_figure7_plot_draws_the_baseline_from_figure3(tmp_path: Path, monkeypatc
 def test_figure7_plot_keeps_a_variant_colour_and_legend_across_panels(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     import pandas as pd
 
-    from benchmarks import plot_ablation
+    from benchmarks.paper import plot_ablation
 
     thermometer = "sampled, time-varying, thermometer horizon (authors' encoding)"
     rows = [

@@ -1,11 +1,11 @@
-"""benchmarks/action_saturation.py: greedy actions at the action bounds, and whether they depend on the goal."""
+"""benchmarks/paper/action_saturation.py: greedy actions at the action bounds, and whether they depend on the goal."""
 
 import gymnasium as gym
 import torch as th
 from stable_baselines3 import TD3
 
 import sb3_gcsl.envs  # noqa: F401
-from benchmarks import action_saturation
+from benchmarks.paper import action_saturation
 
 
 def test_a_saturated_actor_is_at_the_bound_for_every_goal(tmp_path):

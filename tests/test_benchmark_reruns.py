@@ -1,4 +1,4 @@
-"""benchmarks/offline.py and benchmarks/figure6.py: each finished run is saved at once, and a rerun skips it."""
+"""benchmarks/offline/offline.py and benchmarks/paper/figure6.py: each finished run is saved at once, and a rerun skips it."""
 
 import subprocess
 import sys

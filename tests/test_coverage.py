@@ -1,4 +1,4 @@
-"""benchmarks/coverage.py: the maze coverage of the data collectors' exploratory behaviour, from checkpoints."""
+"""benchmarks/robotics/coverage.py: the maze coverage of the data collectors' exploratory behaviour, from checkpoints."""
 
 import csv
 import subprocess
@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from benchmarks import coverage
 from benchmarks.common import make_eval_env
+from benchmarks.robotics import coverage
 
 
 @pytest.fixture
@@ -63,7 +63,7 @@ def test_command_line_on_a_gcsl_checkpoint(tmp_path, robotics_envs):
     output = tmp_path / "coverage.csv"
     command = [sys.executable, "-m", "benchmarks", "coverage", "--episodes", "2", "--output", str(output),
                "--run", "gcsl", str(checkpoints / "rl_model_200_steps.zip")]  # fmt: skip
-    result = subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=Path(coverage.__file__).parents[1])
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=Path(__file__).resolve().parents[1])
     assert result.returncode == 0, result.stderr[-2000:]
     with open(output) as file:
         (row,) = list(csv.DictReader(file))

@@ -1,4 +1,4 @@
-"""``benchmarks/figure3.py``'s rows: a variant row trains another row's hyperparameter file with overrides."""
+"""``benchmarks/paper/figure3.py``'s rows: a variant row trains another row's hyperparameter file with overrides."""
 
 from pathlib import Path
 
@@ -6,7 +6,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_a_variant_row_runs_another_rows_file_with_its_overrides(tmp_path):
-    from benchmarks import figure3
+    from benchmarks.paper import figure3
 
     (run,) = figure3.plan_runs(["gcsl_5bins"], ["PointMaze_UMaze-v3"], [0], 100_000)
     command = figure3.zoo_command(run, 10_000, tmp_path)
@@ -25,14 +25,14 @@ def test_a_variant_row_runs_another_rows_file_with_its_overrides(tmp_path):
 
 
 def test_sac_row_uses_its_own_file():
-    from benchmarks import figure3
+    from benchmarks.paper import figure3
 
     runs = figure3.plan_runs(["sac_sb3her"], ["GoalFourRooms-v0", "PointMaze_UMaze-v3"], [0], None)
     assert [(run.env_id, run.timesteps, run.overrides) for run in runs] == [("PointMaze_UMaze-v3", 100_000, ())]
 
 
 def test_an_evaluation_row_evaluates_the_runs_of_its_row_with_sampled_actions(tmp_path, monkeypatch):
-    from benchmarks import figure3
+    from benchmarks.paper import figure3
 
     (run,) = figure3.plan_runs(["gcsl_sampled"], ["PointMaze_UMaze-v3"], [0], 20_000)
     (trained,) = figure3.plan_runs(["gcsl"], ["PointMaze_UMaze-v3"], [0], 20_000)

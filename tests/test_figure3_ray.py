@@ -1,4 +1,4 @@
-"""``benchmarks/figure3.py --ray-address``: runs go to a Ray cluster (here a local one the test starts) and their rows
+"""``benchmarks/paper/figure3.py --ray-address``: runs go to a Ray cluster (here a local one the test starts) and their rows
 to the same ``summary.csv``."""
 
 import csv

@@ -1,5 +1,5 @@
 """
-``benchmarks/figure3.py`` stopped by SIGKILL resumes from its last resume point when the same command is rerun, ends
+``benchmarks/paper/figure3.py`` stopped by SIGKILL resumes from its last resume point when the same command is rerun, ends
 with the same number of steps, and does not redo finished runs (nor those whose rows ``summary.csv`` has);
 ``summary.csv`` only gains rows.
 """

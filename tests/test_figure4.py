@@ -1,9 +1,9 @@
-"""benchmarks/figure4.py: the models of the paper's Figure 4 and the rows of one run (tiny networks and budgets)."""
+"""benchmarks/paper/figure4.py: the models of the paper's Figure 4 and the rows of one run (tiny networks and budgets)."""
 
 import pytest
 from stable_baselines3 import TD3
 
-from benchmarks import figure4
+from benchmarks.paper import figure4
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.torch_layers import GoalImageExtractor

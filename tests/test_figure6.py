@@ -1,4 +1,4 @@
-"""benchmarks/figure6.py: the Appendix A.5 initialisation of TD3-HER and the rows of one run."""
+"""benchmarks/paper/figure6.py: the Appendix A.5 initialisation of TD3-HER and the rows of one run."""
 
 import argparse
 from pathlib import Path
@@ -11,7 +11,8 @@ from stable_baselines3 import TD3
 from torch.nn import functional as F
 
 import sb3_gcsl.envs  # noqa: F401
-from benchmarks import common, figure6
+from benchmarks import common
+from benchmarks.paper import figure6
 from sb3_gcsl import GCSLReplayBuffer
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.demonstrations import rollout_episodes

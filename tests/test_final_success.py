@@ -1,4 +1,4 @@
-"""benchmarks/final_success.py: final success of benchmark runs side by side, with pooled Wilson intervals."""
+"""benchmarks/paper/final_success.py: final success of benchmark runs side by side, with pooled Wilson intervals."""
 
 import subprocess
 import sys
@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks import final_success
+from benchmarks.paper import final_success
 
-BENCHMARKS = Path(final_success.__file__).parent
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_wilson_interval():
@@ -34,11 +34,11 @@ def test_table_of_figure3_and_ablation_rows(tmp_path):
         [*command, "--figure3", "td3", "--variants", "tv", "--last", "2"],
         capture_output=True,
         text=True,
-        cwd=BENCHMARKS.parent,
+        cwd=ROOT,
     )
     assert out.returncode == 0, out.stderr
     td3, tv = [line for line in out.stdout.splitlines() if "figure3.py" in line or "ablation.py" in line]
     assert "| 2 | 20 | 0.90, 0.90 | 0.90 ± 0.00 | 0.70 ± 0.00 |" in td3 and "0.90 [0.83, 0.94]" in td3  # 90 of 100 episodes
     assert "| 1 | 20 | 1.00 |" in tv
-    missing = subprocess.run([*command, "--figure3", "gcsl"], capture_output=True, text=True, cwd=BENCHMARKS.parent)
+    missing = subprocess.run([*command, "--figure3", "gcsl"], capture_output=True, text=True, cwd=ROOT)
     assert missing.returncode == 2 and "has no 'gcsl' runs on E at budget 20" in missing.stderr

@@ -5,8 +5,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from benchmarks import plot_figure3, plot_ogbench, plot_robotics
 from benchmarks.common import RESULTS_DIR
+from benchmarks.offline import plot_ogbench
+from benchmarks.paper import plot_figure3
+from benchmarks.robotics import plot_robotics
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 

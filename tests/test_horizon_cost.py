@@ -1,4 +1,4 @@
-"""benchmarks/horizon_cost.py runs and writes one row per component and policy, and the per-step ratio."""
+"""benchmarks/speed/horizon_cost.py runs and writes one row per component and policy, and the per-step ratio."""
 
 import csv
 import subprocess

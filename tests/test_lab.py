@@ -31,3 +31,9 @@ def test_list_and_dry_runs_print_the_commands():
 
 def test_a_module_runs_with_its_own_command_line():
     assert "--budgets" in lab("plot_figure3", "--help")
+
+
+def test_every_module_with_a_command_line_is_run_by_a_suite():
+    # resumable_train is the runner figure3, ablation, figure4 and figure6 start for each zoo run
+    named = {command[0] for suite in SUITES.values() for command in (*suite.runs, *suite.tables)}
+    assert set(modules()) - named == {"resumable_train"}

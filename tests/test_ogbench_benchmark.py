@@ -1,4 +1,4 @@
-"""benchmarks/ogbench_offline.py and benchmarks/plot_ogbench.py on a tiny regenerated OGBench dataset."""
+"""benchmarks/offline/ogbench_offline.py and benchmarks/offline/plot_ogbench.py on a tiny regenerated OGBench dataset."""
 
 import functools
 import subprocess
@@ -12,10 +12,10 @@ import torch as th
 pytest.importorskip("ogbench")
 
 import sb3_gcsl.envs.ogbench as ogbench_envs
-from benchmarks import ogbench_offline
+from benchmarks.offline import ogbench_offline
 from sb3_gcsl import GCSL
 
-BENCHMARKS = Path(ogbench_offline.__file__).parent
+ROOT = Path(__file__).resolve().parents[1]
 
 DATASET = "pointmaze-medium-navigate-v0"
 # OGBench's time limit of the point mazes is 1,000 steps: the evaluation episodes of these tests stop after EVAL_STEPS
@@ -134,7 +134,7 @@ def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], 
         text=True,
         timeout=300,
         check=False,
-        cwd=BENCHMARKS.parent,
+        cwd=ROOT,
     )
     assert result.returncode == 0, result.stderr[-3000:]
     assert figure.stat().st_size > 0 and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,4 +1,4 @@
-"""benchmarks/plot_figure3.py: a section per budget set (``--budgets``, ``--tag``), the rest of RESULTS.md untouched."""
+"""benchmarks/paper/plot_figure3.py: a section per budget set (``--budgets``, ``--tag``), the rest of RESULTS.md untouched."""
 
 import subprocess
 import sys
@@ -62,7 +62,7 @@ def test_sections_of_two_budget_sets(tmp_path):
 
 
 def test_an_algorithm_has_one_colour_in_every_panel(tmp_path, monkeypatch):
-    from benchmarks import plot_figure3
+    from benchmarks.paper import plot_figure3
 
     # TRPO is the second line of the first panel and the third of the second
     rows = [*_rows("gcsl", "GoalFourRooms-v0", 1000), *_rows("trpo", "GoalFourRooms-v0", 1000)]
@@ -80,7 +80,7 @@ def test_an_algorithm_has_one_colour_in_every_panel(tmp_path, monkeypatch):
 
 
 def test_a_command_per_seed_count():
-    from benchmarks import plot_figure3
+    from benchmarks.paper import plot_figure3
 
     # GCSL with seeds 0 and 1, TD3-HER with seed 1 only: each command runs exactly the seeds in the table
     rows = _rows("gcsl", "GoalFourRooms-v0", 200000) + _rows("td3", "GoalFourRooms-v0", 200000)

@@ -1,4 +1,4 @@
-"""``benchmarks/plot_robotics.py``: tables of the gymnasium-robotics runs between the doc's markers, and the figure."""
+"""``benchmarks.robotics.plot_robotics``: tables of the gymnasium-robotics runs between the doc's markers, and the figure."""
 
 from pathlib import Path
 
@@ -19,7 +19,7 @@ def _rows(algo: str, seed: int, successes: list[float], seconds: float | None, b
 
 
 def test_tables_replace_the_marked_text_and_compare_times(tmp_path):
-    from benchmarks import plot_robotics
+    from benchmarks.robotics import plot_robotics
 
     rows = _rows("gcsl", 0, [0.2, 0.4], 100) + _rows("gcsl", 1, [0.4, 0.6], 140)
     rows += _rows("td3_sb3her", 0, [0.0, 0.8], 480) + _rows("gcsl", 0, [0.1], 10, budget=10_000)  # a smaller budget

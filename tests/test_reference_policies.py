@@ -1,4 +1,4 @@
-"""benchmarks/reference_policies.py: random and zero-action policies under the paper's evaluation protocol."""
+"""benchmarks/paper/reference_policies.py: random and zero-action policies under the paper's evaluation protocol."""
 
 import csv
 import subprocess
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from benchmarks import reference_policies
+from benchmarks.paper import reference_policies
 
 OBSERVATION = {"observation": np.zeros((3, 2)), "desired_goal": np.zeros((3, 2))}
 
@@ -29,7 +29,7 @@ def test_actions_of_box_and_discrete_spaces():
 def test_command_writes_one_row_per_env_policy_and_seed(tmp_path):
     output = tmp_path / "reference.csv"
     command = [sys.executable, "-m", "benchmarks", "reference_policies", "--envs", "GoalFourRooms-v0", "--seeds", "0", "1"]
-    root = Path(reference_policies.__file__).parents[1]
+    root = Path(__file__).resolve().parents[1]
     out = subprocess.run([*command, "--eval-episodes", "2", "--output", str(output)], capture_output=True, text=True, cwd=root)
     assert out.returncode == 0, out.stderr
     with open(output) as file:

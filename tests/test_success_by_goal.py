@@ -1,4 +1,4 @@
-"""benchmarks/success_by_goal.py: episodes split by the kind of goal, success against the env's own threshold."""
+"""benchmarks/paper/success_by_goal.py: episodes split by the kind of goal, success against the env's own threshold."""
 
 import subprocess
 import sys
@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 import sb3_gcsl.envs  # noqa: F401
-from benchmarks import success_by_goal
+from benchmarks.paper import success_by_goal
 from sb3_gcsl import GCSL
 
 
@@ -38,7 +38,7 @@ def test_command_line_on_four_rooms(tmp_path):
         capture_output=True,
         text=True,
         timeout=300,
-        cwd=Path(success_by_goal.__file__).parents[1],
+        cwd=Path(__file__).resolve().parents[1],
     )
     assert result.returncode == 0, result.stderr[-2000:]
     assert "| model (0 steps, greedy) | bottom-left (start) |" in result.stdout and "sampled) | all | 8 |" in result.stdout

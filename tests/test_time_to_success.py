@@ -1,8 +1,8 @@
-"""benchmarks/time_to_success.py: the time-to-target summary (no training)."""
+"""benchmarks/speed/time_to_success.py: the time-to-target summary (no training)."""
 
 import pandas as pd
 
-from benchmarks import time_to_success
+from benchmarks.speed import time_to_success
 
 
 def rows(learner: str, seed: int, curve: list[tuple[int, float, float]]) -> list[dict]:

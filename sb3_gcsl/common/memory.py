@@ -4,11 +4,10 @@ Memory allocation settings for training on images.
 A gradient step of the image policies allocates and frees tensors of tens of megabytes (at batch 256, the first
 feature map of the observation and goal images is 52 MB). glibc's ``malloc`` serves blocks that large with ``mmap``
 and gives them back to the system when they are freed, so every step faults all that memory in again (and the kernel
-zeroes it): on the 2-core development machine, system time was about 40% of the CPU time of an image gradient step
-at batch 256 (``benchmarks/image_malloc.py``, docs/images.md). :func:`keep_freed_memory` makes ``malloc`` keep freed
-memory for the next allocation instead: 1.3x to 1.6x faster steps at batch 256 there, but 0.85x to 1.0x at batch 64
-(no system time to save) and the same for the state-based policies. It changes the whole process and is meant for
-processes that train on images with large batches.
+zeroes it). :func:`keep_freed_memory` makes ``malloc`` keep freed memory for the next allocation instead, which
+speeds up image gradient steps at large batches and changes nothing where little memory is freed (small batches,
+state-based policies); docs/images.md has the measurements (``python -m benchmarks image_malloc``). It changes the
+whole process and is meant for processes that train on images with large batches.
 """
 
 import ctypes

@@ -13,23 +13,20 @@ resisted by viscous joint damping, so the mass accelerates towards a terminal sp
 moves the mass by up to ~0.05 m per axis; the implicit integrator keeps the stiff damping stable.
 
 Why position only: the mass (5 g) against a damping of 1 N s/m gives a 5 ms velocity time constant,
-a tenth of an action, so the velocity left from one action has almost no effect on the next step: measured,
-starting the same action at full speed (1 m/s per axis) instead of at rest changes the next position by
-5 mm per axis (7 mm diagonally), against up to 50 mm per axis that one action moves it and the 0.08 m
-success radius. The state is therefore (very nearly)
-Markov in the position alone, which is the paper's 2-D state; velocity is not observed.
+a tenth of an action, so the velocity left from one action has almost no effect on the next step. The state is
+therefore (very nearly) Markov in the position alone, which is the paper's 2-D state; velocity is not observed.
 
 Horizon and reachability: the farthest goals (top-right room, through two doorways, ~1.4 m of path) are
 well inside the 50-step horizon: the scripted waypoint controller
-``sb3_gcsl.envs.scripted.FourRoomsScriptedPolicy`` ends within the success radius for 1000 of 1000 sampled
-goals and enters it after at most 24 steps.
+``sb3_gcsl.envs.scripted.FourRoomsScriptedPolicy`` reaches the sampled goals within it
+(``tests/test_env_four_rooms.py::test_scripted_controller_reaches_goals``).
 
 The authors' env (github dibyaghosh/room_world, a point of 4 g on slide joints with damping 1 and motors of gear 0.3,
 0.05 s per action) is the same kind of nearly-position control, three times slower: 0.3 m/s, at most 0.015 m per
 axis per action. Within 50 steps that moves at most 0.75 m per axis, so goals in the far corners of the top-right
 room (1.2 m of path from the start, more than 0.75 m along each axis) cannot be reached at all. ``max_speed=0.3``
-reproduces that speed; measured with ``python benchmarks/ablation.py`` (``docs/RESULTS.md``), it lowers GCSL's
-success (0.50 against 0.66 at 40,000 steps, seed 0), so the default keeps 1 m/s, where every goal is reachable.
+reproduces that speed; it lowers GCSL's success (docs/RESULTS.md, ``python -m benchmarks ablation``), so the
+default keeps 1 m/s, where every goal is reachable.
 
 Start: (-0.3, -0.3) in the bottom-left room plus uniform noise of +-0.02 m per axis.
 Goals: uniform over the free space of all four rooms (the positions the centre of the mass can occupy,

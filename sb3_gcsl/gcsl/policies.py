@@ -51,7 +51,7 @@ class GCSLPolicy(BasePolicy):
     :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
     :param horizon_conditioned: feed the remaining horizon h as an input (the paper's time-varying policy). The
         default, None, decides it here, for GCSL and every caller: True exactly when ``max_horizon`` is known, which
-        GCSL sets to the env's time limit (measured, the time-varying policy reaches more goals: docs/RESULTS.md).
+        GCSL sets to the env's time limit (the time-varying policy reaches more goals: docs/RESULTS.md).
         False is the paper's default, time-invariant policy pi(a | s, g)
     :param weight_init: init of the MLP: ``"default"`` (PyTorch's) or ``"xavier"`` (OGBench's: Xavier-uniform
         weights, zero biases, the output layer's weights scaled by 0.1; ``sb3_gcsl.common.torch_layers.init_mlp``)

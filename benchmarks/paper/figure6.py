@@ -25,7 +25,7 @@ per seed. The rows (``--methods``):
 - ``td3_l2`` and ``td3_demos_l2`` (not run unless named): ``td3`` and ``td3_demos`` with OpenAI HER's quadratic
   action penalty on the actor during the online phase (``sb3_gcsl.baselines.add_action_penalty``, weight
   ``--action-penalty``), a guard against the actor's tanh saturating at the action bounds, which the paper does not
-  mention (``benchmarks/action_saturation.py`` measures it).
+  mention (``benchmarks/paper/action_saturation.py`` measures it).
 
 Every run is evaluated at step 0 (after the initialisation) and every ``--eval-freq`` env steps with the paper's
 protocol (``common.evaluate_checkpoint``: 50 greedy episodes, the same goals for every method and checkpoint of a
@@ -33,7 +33,7 @@ seed); the expert is evaluated on the same goals once per seed (``method = exper
 seed and checkpoint in ``--output`` (default ``benchmarks/results/figure6.csv``), written as each run finishes;
 ``wall_seconds`` is the training time up to the checkpoint, initialisation included and evaluations excluded (the
 rows of GCSL seed 0 in the shipped CSV predate this and include its evaluations). Plot with
-``benchmarks/plot_figure6.py``.
+``benchmarks/paper/plot_figure6.py``.
 
 Resumable: each run trains through ``resumable_train.train_resumably`` in ``--state-dir`` (default ``logs/figure6``,
 git-ignored; one folder per run, named by every setting that changes its training), with a checkpoint and a resume

@@ -40,9 +40,9 @@ git-ignored), so a stopped command goes on from its last resume point (every ``-
 holds its whole replay buffer); every finished run appends its rows to ``--output`` (default
 ``benchmarks/results/figure4.csv``) as soon as it ends, and runs already there (same env, method, seed and budget) are
 not redone.
-``--jobs`` runs at a time (one process and one torch thread each). Plot with ``benchmarks/plot_figure4.py``.
+``--jobs`` runs at a time (one process and one torch thread each). Plot with ``benchmarks/paper/plot_figure4.py``.
 
-Cost on the 2-core development machine (``benchmarks/image_throughput.py`` at commit 3321aa4, one torch thread,
+Cost on the 2-core development machine (``benchmarks/speed/image_throughput.py`` at commit 3321aa4, one torch thread,
 ``benchmarks/results/image_throughput.csv``, ``docs/benchmarks.md`` section 3). Per unit of the process's CPU time,
 which with one thread is the wall-clock time on an otherwise idle core and hardly grows with the machine's load: a
 gradient step at batch 256 takes 1/1.43 = 0.70 s for GCSL and 1/0.498 = 2.01 s for TD3-HER; an env step 10 ms

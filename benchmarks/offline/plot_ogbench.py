@@ -1,5 +1,5 @@
 """
-Plot the OGBench benchmark (``benchmarks/ogbench_offline.py``): one panel per dataset, OGBench's overall success
+Plot the OGBench benchmark (``benchmarks/offline/ogbench_offline.py``): one panel per dataset, OGBench's overall success
 rate (%) against gradient steps, a line per variant (mean over seeds, standard deviation shaded), and OGBench's
 published GCBC number (after 1M gradient steps) as a dashed line. Writes the figure's tables into ``docs/ogbench.md``,
 between ``<!-- ogbench-results:begin -->`` and ``<!-- ogbench-results:end -->`` (and prints them): a summary, a row
@@ -33,7 +33,14 @@ from benchmarks.common import (
     seeds_cell,
     write_between_markers,
 )
-from benchmarks.ogbench_offline import DATASETS, PUBLISHED_GCBC, PUBLISHED_METHODS, PUBLISHED_SOURCE, VARIANTS, published_cell
+from benchmarks.offline.ogbench_offline import (
+    DATASETS,
+    PUBLISHED_GCBC,
+    PUBLISHED_METHODS,
+    PUBLISHED_SOURCE,
+    VARIANTS,
+    published_cell,
+)
 from sb3_gcsl.common.validation import positive_int
 
 # The table's column of each published method

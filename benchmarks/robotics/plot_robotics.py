@@ -1,5 +1,5 @@
 """
-Plot the gymnasium-robotics runs of ``benchmarks/figure3.py`` (``benchmarks/results/robotics.csv``) and write their
+Plot the gymnasium-robotics runs of ``benchmarks/paper/figure3.py`` (``benchmarks/results/robotics.csv``) and write their
 tables into ``docs/robotics.md``.
 
 One panel per env: the success rate against env steps of each row (GCSL, its variants, TD3 + HER, SAC + HER), the mean
@@ -34,7 +34,7 @@ from benchmarks.common import (
     seeds_cell,
     write_between_markers,
 )
-from benchmarks.figure3 import ALGOS, METHODS, ROBOTICS_ENVS
+from benchmarks.paper.figure3 import ALGOS, METHODS, ROBOTICS_ENVS
 
 BEGIN, END = "<!-- robotics-table:begin -->", "<!-- robotics-table:end -->"
 REFERENCE = "td3_sb3her"  # the row the training times are compared with

@@ -1,5 +1,5 @@
 """
-Plot ``benchmarks/figure4.py``'s runs as the paper's Figure 4: one panel per image task, success rate against env
+Plot ``benchmarks/paper/figure4.py``'s runs as the paper's Figure 4: one panel per image task, success rate against env
 steps, one line per method (mean over seeds, standard deviation shaded). The Lunar Lander panel shows both methods on
 ``GoalLunarLanderContinuousImage-v0`` and, where the CSV has them, GCSL's runs on the discrete
 ``GoalLunarLanderImage-v0``. For each env and method the runs of its largest budget are plotted (``--timesteps ENV=N``

@@ -45,7 +45,7 @@ from stable_baselines3 import TD3
 
 import sb3_gcsl.envs  # noqa: F401  (registers the image envs)
 from benchmarks.common import RESULTS_DIR, describe_machine, machine_info, median, print_table, steps_per_second, write_csv
-from benchmarks.throughput import git_commit
+from benchmarks.speed.throughput import git_commit
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.torch_layers import GoalImageExtractor

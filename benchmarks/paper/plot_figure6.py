@@ -1,5 +1,5 @@
 """
-Plot the Figure 6 benchmark (``benchmarks/figure6.py``): success rate and final distance against env steps, mean over
+Plot the Figure 6 benchmark (``benchmarks/paper/figure6.py``): success rate and final distance against env steps, mean over
 seeds (line) and standard deviation (shaded), one line per method, the scripted expert as a dashed line. Prints, per
 method, the evaluation at step 0 (after the initialisation), the lowest later one and the last one (mean +- std over
 seeds): the paper's claim is that TD3-HER first drops below its behaviour-cloned start and GCSL does not; then the

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.common import RESULTS_DIR, load_checkpoint, make_eval_env, print_table, write_csv
-from benchmarks.success_by_goal import cell_distances, free_cells, maze_cell
+from benchmarks.paper.success_by_goal import cell_distances, free_cells, maze_cell
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 GCSL_ALGOS = ("gcsl", "wgcsl")

@@ -52,7 +52,7 @@ success rate of each task and ``overall``, the episodes per task, ``train_second
 up to that step, over all sessions of the run; loading the data and evaluating are not counted), ``eval_seconds``,
 the settings and the machine. Rows are merged into the file (under a lock, then an atomic rename) as soon as each
 evaluation ends. At the end the last step's overall success is printed per (dataset, variant), mean +- std over
-seeds, next to OGBench's GCBC (:data:`PUBLISHED`). Plot with ``benchmarks/plot_ogbench.py``.
+seeds, next to OGBench's GCBC (:data:`PUBLISHED`). Plot with ``benchmarks/offline/plot_ogbench.py``.
 
 Resumable: each run trains in segments ending at the evaluation steps; after each one its model is saved to
 ``--log-dir``/``<run>/model_<steps>.zip`` (default ``logs/ogbench``; Adam's state included, the replay buffer not:

@@ -32,8 +32,8 @@ import torch as th
 from stable_baselines3 import TD3
 
 from benchmarks.common import REPO, RESULTS_DIR, describe_machine, machine_info, median, print_table, write_csv
-from benchmarks.image_throughput import NET_ARCH, make_learners
-from benchmarks.throughput import git_commit
+from benchmarks.speed.image_throughput import NET_ARCH, make_learners
+from benchmarks.speed.throughput import git_commit
 from sb3_gcsl import GCSL
 from sb3_gcsl.baselines import PaperHerReplayBuffer
 from sb3_gcsl.common.memory import keep_freed_memory
@@ -114,7 +114,7 @@ def main() -> None:
     for kind in ("image", "state"):
         for repeat in range(args.repeats):
             for setting in SETTINGS:
-                command = [sys.executable, "-m", "benchmarks.image_malloc", *sys.argv[1:], "--worker", kind, setting]
+                command = [sys.executable, "-m", "benchmarks.speed.image_malloc", *sys.argv[1:], "--worker", kind, setting]
                 result = subprocess.run(command, capture_output=True, text=True, check=True, cwd=REPO)
                 for case, values in json.loads(result.stdout.strip().splitlines()[-1]).items():
                     times.setdefault((kind, case, setting), []).extend(values)

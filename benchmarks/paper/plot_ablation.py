@@ -1,5 +1,5 @@
 """
-Plot ``benchmarks/ablation.py``'s runs as the paper's Figure 7: one panel per env, success rate against env steps, one
+Plot ``benchmarks/paper/ablation.py``'s runs as the paper's Figure 7: one panel per env, success rate against env steps, one
 line per variant (mean over seeds, standard deviation shaded). For each env the runs of its largest budget are
 plotted (``--timesteps ENV=N`` picks another). The baseline's runs include ``figure3.py``'s GCSL runs of its settings
 (``ablation.figure3_baseline``). Prints the last evaluation of each line (mean +- std over seeds)::
@@ -19,8 +19,8 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from matplotlib.ticker import MaxNLocator
 
-from benchmarks.ablation import FIGURE7_VARIANTS, figure3_baseline
 from benchmarks.common import REPO, RESULTS_DIR, mean_std, parse_budgets, print_table, save_figure
+from benchmarks.paper.ablation import FIGURE7_VARIANTS, figure3_baseline
 
 
 def select(results: pd.DataFrame, env_id: str, variants: list[str], timesteps: int | None) -> pd.DataFrame:

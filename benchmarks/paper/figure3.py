@@ -359,7 +359,7 @@ def evaluate_run(run: Run, eval_freq: int, log_folder: Path, n_eval_episodes: in
         finished = read_json(evaluations)
         if finished is not None:
             return finished
-        # Imported here, so that importing this module (benchmarks/plot_figure3.py does) loads neither torch nor the zoo
+        # Imported here, so that importing this module (benchmarks/paper/plot_figure3.py does) loads neither torch nor the zoo
         import torch as th
 
         th.set_num_threads(1)

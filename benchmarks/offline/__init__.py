@@ -1,0 +1,1 @@
+"""Offline training: recorded datasets of the paper's tasks and OGBench's datasets."""

@@ -1,0 +1,1 @@
+"""Speed and memory: throughput, replay-buffer memory, image rendering and training, time to success, the soak run."""
