@@ -47,7 +47,6 @@ NOT_RUN = {
     r"^pip install ": "installs packages; the tests run in the installed environment",
     r"^python -m pytest\b": "the test suite itself",
     r"^(nice -n \d+ |PYTHONPATH=\S+ )*python -m benchmarks\b": "a benchmark (minutes to hours); the docs quote its results",
-    r"^mkdir /tmp/before$|^git archive ": "sets up the before/after throughput benchmark (a checkout of an old commit)",
 }
 
 # Appended to every command of that program

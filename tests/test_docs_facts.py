@@ -1,9 +1,6 @@
 """
-Facts the docs state about files of the repository agree with those files. Quick: it reads text, runs nothing.
-
-docs/zoo.md's "Budgets" paragraph gives each zoo env's ``n_timesteps`` in the hyperparameter files it describes:
-``ENV_ID BUDGET``, or ``BUDGET steps for ENV_ID, ENV_ID and ENV_ID`` / ``BUDGET for ENV_ID``, with a file whose entry
-differs named in the parenthesis after the env's budget: ``ENV_ID BUDGET (`trpo.yml`: BUDGET; ...)``.
+Facts of the repository's files the docs rely on, checked on the files (not on the docs' prose), and the docs' form:
+no commit hashes or tracker words, and the word budget. Quick: it reads text, runs nothing.
 """
 
 import ast
@@ -15,61 +12,21 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 ZOO_DOC = ROOT / "docs" / "zoo.md"
-# The files docs/zoo.md's "Hyperparameter files" table describes
-ZOO_FILES = ("gcsl.yml", "td3.yml", "td3_sb3her.yml", "trpo.yml")
-
-BUDGET = r"\d+(?:\.\d+)?e\d+"
-ENV_ID = r"[A-Za-z][\w]*-v\d+"
+# The paper's budgets (Appendix A.2), which the zoo files' entries of its tasks keep
+PAPER_BUDGETS = {"GoalFourRooms-v0": 2e5, "GoalLunarLander-v0": 2e5, "GoalLunarLanderContinuous-v0": 2e5, "GoalPusher-v0": 1e6}
 
 
-def budgets_paragraph() -> str:
-    """:return: the paragraph of docs/zoo.md that starts with ``Budgets``, on one line"""
-    paragraphs = [" ".join(block.split()) for block in ZOO_DOC.read_text().split("\n\n")]
-    matching = [paragraph for paragraph in paragraphs if paragraph.startswith("Budgets")]
-    assert len(matching) == 1, "docs/zoo.md should have one paragraph that starts with 'Budgets'"
-    return matching[0]
+def zoo_file(name: str) -> dict:
+    """:return: the entries of ``zoo_hyperparams/NAME``"""
+    return yaml.safe_load((ROOT / "zoo_hyperparams" / name).read_text())
 
 
-def documented_budgets() -> dict[str, dict[str, float]]:
-    """
-    :return: for each env id the paragraph names, its budget in each file of ``ZOO_FILES`` (the stated budget, or a
-        file's own where the paragraph names that file)
-    """
-    text = budgets_paragraph()
-    budgets: dict[str, dict[str, float]] = {}
-    for group in re.finditer(rf"({BUDGET})(?: steps)? for ({ENV_ID}(?:(?:, | and ){ENV_ID})*)", text):
-        for env_id in re.findall(ENV_ID, group.group(2)):
-            budgets[env_id] = dict.fromkeys(ZOO_FILES, float(group.group(1)))
-    for single in re.finditer(rf"({ENV_ID}) ({BUDGET})(?: \(([^)]*)\))?", text):
-        env_id, budget, remark = single.groups()
-        budgets[env_id] = dict.fromkeys(ZOO_FILES, float(budget))
-        for name, own_budget in re.findall(rf"`(\w+\.yml)`: ({BUDGET})", remark or ""):
-            budgets[env_id][name] = float(own_budget)
-    return budgets
-
-
-def file_budgets() -> dict[str, dict[str, float]]:
-    """:return: for each env id with an entry in one of ``ZOO_FILES``, the ``n_timesteps`` of each file's entry"""
-    budgets: dict[str, dict[str, float]] = {}
-    for name in ZOO_FILES:
-        for env_id, entry in yaml.safe_load((ROOT / "zoo_hyperparams" / name).read_text()).items():
-            budgets.setdefault(env_id, {})[name] = float(entry["n_timesteps"])
-    return budgets
-
-
-def test_zoo_doc_fetch_reach_budget_matches_gcsl_yml():
-    # The defect this file was written for: the doc said 5e4 for FetchReach-v4, gcsl.yml says 2e4
-    assert documented_budgets()["FetchReach-v4"]["gcsl.yml"] == file_budgets()["FetchReach-v4"]["gcsl.yml"] == 2e4
-
-
-@pytest.mark.parametrize("env_id", sorted(file_budgets()))
-def test_zoo_doc_budgets_match_the_hyperparameter_files(env_id):
-    documented = documented_budgets()
-    assert env_id in documented, f"docs/zoo.md's Budgets paragraph does not give {env_id}'s n_timesteps"
-    for name, n_timesteps in file_budgets()[env_id].items():
-        assert documented[env_id][name] == n_timesteps, (
-            f"docs/zoo.md gives {env_id} {documented[env_id][name]:g} steps for {name}, whose n_timesteps is {n_timesteps:g}"
-        )
+@pytest.mark.parametrize("name", ["gcsl.yml", "td3.yml", "td3_sb3her.yml", "trpo.yml"])
+def test_zoo_files_keep_the_papers_budgets(name):
+    entries = zoo_file(name)
+    assert {env_id: entries[env_id]["n_timesteps"] for env_id in PAPER_BUDGETS if env_id in entries} == {
+        env_id: budget for env_id, budget in PAPER_BUDGETS.items() if env_id in entries
+    }
 
 
 def test_zoo_doc_says_how_to_enjoy_without_a_display():
@@ -88,10 +45,8 @@ def test_zoo_doc_says_how_to_enjoy_without_a_display():
 
 
 def test_wgcsl_yml_has_the_policy_of_gcsl_yml_paper_entries():
-    # docs/wgcsl.md: wgcsl.yml gives GCSL's paper settings, the time-invariant policy its quoted runs were measured with
-    assert "paper settings (the time-invariant policy" in (ROOT / "docs" / "wgcsl.md").read_text()
-    gcsl = yaml.safe_load((ROOT / "zoo_hyperparams" / "gcsl.yml").read_text())
-    wgcsl = yaml.safe_load((ROOT / "zoo_hyperparams" / "wgcsl.yml").read_text())
+    # wgcsl.yml gives GCSL's paper settings (the time-invariant policy) on the paper's tasks
+    gcsl, wgcsl = zoo_file("gcsl.yml"), zoo_file("wgcsl.yml")
     for env_id in wgcsl:
         if env_id.startswith(("PointMaze", "FetchPush")):  # gcsl.yml's entry (the library's defaults), half the steps
             expected = {**gcsl[env_id], "train_freq": 2, "gradient_steps": 1, "n_timesteps": wgcsl[env_id]["n_timesteps"]}
@@ -102,7 +57,7 @@ def test_wgcsl_yml_has_the_policy_of_gcsl_yml_paper_entries():
 
 def test_images_training_snippet_fits_a_cpu_in_about_a_minute():
     # docs/images.md's training snippet: 100 gradient steps at batch 64 took 39 s on the 2-core machine; the paper's
-    # batch 256 is about 4x dearer per step (docs/images.md's table), so the budget is counted in batch-64 steps
+    # batch 256 is about 4x dearer per step (docs/benchmarks.md's image table), so the budget is counted in batch-64 steps
     text = (ROOT / "docs" / "images.md").read_text()
     snippet = text.split("## Training", 1)[1].split("```python", 1)[1].split("```", 1)[0]
     calls = {node.func.id if isinstance(node.func, ast.Name) else node.func.attr: node for node in ast.walk(ast.parse(snippet))
@@ -129,3 +84,35 @@ MEASUREMENT = re.compile(r"\+-|±|[Mm]easured|CPU s(?:econds)?\b|success(?: rate
 def test_zoo_comments_quote_no_measurement(path):
     comments = [line.split("#", 1)[1] for line in path.read_text().splitlines() if "#" in line]
     assert [comment for comment in comments if MEASUREMENT.search(comment)] == []
+
+
+# The guides (docs/*.md, not the notes) read as documentation: one section per question, short verdicts
+MAX_GUIDE_WORDS = 16_000
+# README and every page under docs/ are documentation, not a lab notebook: no commit hashes, no tracker talk
+COMMIT_HASH = re.compile(r"\b(?=[0-9a-f]*[0-9])(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b")
+TRACKER_WORDS = re.compile(
+    r"the issue asks|issue #|working period|throwaway|before this work|our gcbc|this session|\bstop \d+\b|\bfiled\b",
+    re.IGNORECASE,
+)
+DOCUMENTATION = [ROOT / "README.md", *sorted(path for path in (ROOT / "docs").rglob("*.md") if "_build" not in path.parts)]
+
+
+def test_guides_fit_the_word_budget():
+    words = {path.name: len(path.read_text().split()) for path in sorted((ROOT / "docs").glob("*.md"))}
+    assert sum(words.values()) <= MAX_GUIDE_WORDS, f"docs/*.md hold {sum(words.values())} words: {words}"
+
+
+@pytest.mark.parametrize("path", DOCUMENTATION, ids=lambda path: str(path.relative_to(ROOT)))
+def test_documentation_names_no_commit_and_no_tracker(path):
+    text = path.read_text()
+    assert COMMIT_HASH.findall(text) == [], "name what changed, not a commit"
+    # Backticks removed, so that `our gcbc` is caught like our gcbc
+    assert [match.group(0) for match in TRACKER_WORDS.finditer(text.replace("`", ""))] == []
+
+
+def test_commit_hash_and_tracker_patterns():
+    assert COMMIT_HASH.findall("commit 14c4af3, arXiv:1912.06088, 1000000 steps, a defaced") == ["14c4af3"]
+    assert [m.group(0) for m in TRACKER_WORDS.finditer("stop 3 of the working period; profiled")] == [
+        "stop 3",
+        "working period",
+    ]

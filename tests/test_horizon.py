@@ -2,6 +2,7 @@
 
 import json
 import zipfile
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -147,3 +148,10 @@ def test_the_horizon_input_is_decided_at_construction_and_saved(time_limit, cond
     # Loaded with the other kind of env (a time limit added or taken away), the model keeps its inputs
     other = PointGoalEnv() if time_limit else gym.make("PointGoal-v0")
     assert GCSL.load(tmp_path / "model", env=other).policy.horizon_conditioned is conditioned
+
+
+def test_the_time_limit_is_read_in_one_place():
+    # GCSL.horizon resolves T; every other use (the buffer, WGCSL, predict, the offline loop) reads that property
+    root = Path(__file__).resolve().parents[1] / "sb3_gcsl"
+    calls = {str(path.relative_to(root)): path.read_text().count("time_limit(") for path in root.rglob("*.py")}
+    assert {path: count for path, count in calls.items() if count} == {"common/horizon.py": 1, "gcsl/gcsl.py": 1}

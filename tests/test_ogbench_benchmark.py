@@ -138,8 +138,9 @@ def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], 
     )
     assert result.returncode == 0, result.stderr[-3000:]
     assert figure.stat().st_size > 0 and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "| dataset | steps | gcsl-paper | OGBench GCBC (%) |" in result.stdout
-    assert f"| {DATASET} | 10 | " in result.stdout and "(1) | 9 ± 6 |" in result.stdout
+    # ours, then the published numbers in a table of their own (the tables stay narrow)
+    assert "| dataset | steps | gcsl-paper |\n" in result.stdout and f"| {DATASET} | 10 | " in result.stdout
+    assert "| dataset | OGBench GCBC (%) |" in result.stdout and f"| {DATASET} | 9 ± 6 |" in result.stdout
     # the same tables between the page's markers, with a row per variant and its success at each evaluation
     text = doc.read_text()
     assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "\nold\n" not in text

@@ -31,14 +31,21 @@ def test_tables_replace_the_marked_text_and_compare_times(tmp_path):
     plot_robotics.main(["--csv", str(csv), "--doc", str(doc), "--figure", str(figure)])
     text = doc.read_text()
     assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "old table" not in text
-    # GCSL: two seeds of the 20,000-step budget (the 10,000-step run is left out), 120 s of CPU against TD3's 480 s
-    assert "| GCSL | 2 | 0.30 ± 0.10 | 0.50 ± 0.10 | 100, 140 | 0.25 |" in text
-    assert "| TD3 + SB3 HER | 1 | 0.00 | 0.80 | 480 | 1.00 |" in text
-    assert "| GCSL, 5 bins | 1 | 0.10 | 0.30 | - | - |" in text
-    # compared with TD3's 240 s to the same 10,000 steps, not its 480 s to 20,000
-    assert "| SAC + SB3 HER | 1 | 0.50 | - | 60 | 0.25 |" in text
-    assert "| GCSL | 2 | 0.700 ± 0.100 | 0.500 ± 0.100 |" in text  # final distances
+    # GCSL: two seeds of the 20,000-step budget (the 10,000-step run is left out), final distances at the end, 120 s of
+    # CPU against TD3's 480 s
+    assert "| GCSL | 2 | 0.30 ± 0.10 | 0.50 ± 0.10 | 0.500 ± 0.100 | 100, 140 | 0.25 |" in text
+    assert "| TD3 + SB3 HER | 1 | 0.00 | 0.80 | 0.200 | 480 | 1.00 |" in text
+    assert "| GCSL, 5 bins | 1 | 0.10 | 0.30 | 0.700 | - | - |" in text
+    # compared with TD3's 240 s to the same 10,000 steps, not its 480 s to 20,000; its final distance at its own budget
+    assert "| SAC + SB3 HER | 1 | 0.50 | - | 0.500 | 60 | 0.25 |" in text
     assert figure.stat().st_size > 0
     # rerun: the same text, markers kept once
     plot_robotics.main(["--csv", str(csv), "--doc", str(doc), "--figure", str(figure)])
     assert doc.read_text() == text and text.count(plot_robotics.BEGIN) == 1
+
+
+def test_tables_show_about_each_quarter_of_the_budget():
+    from benchmarks.robotics.plot_robotics import shown_steps
+
+    assert shown_steps(list(range(10_000, 100_001, 10_000))) == [30_000, 50_000, 80_000, 100_000]
+    assert shown_steps([10_000, 20_000]) == [10_000, 20_000]

@@ -16,8 +16,9 @@ Variants (:data:`VARIANTS`):
 
 - ``gcsl-paper``: the paper's time-invariant policy pi(a | s, g) over 3 bins per action dimension
   (``horizon_conditioned=False``), GCSL's defaults otherwise ([400, 300] MLP, Adam 5e-4);
-- ``gcbc``: OGBench's GCBC actor: a Gaussian over continuous actions (``action_head="gaussian"``), time-invariant,
-  [512, 512, 512] MLP, Adam 3e-4;
+- ``gaussian-512``: a Gaussian over continuous actions (``action_head="gaussian"``), time-invariant, [512, 512, 512]
+  MLP, Adam 3e-4: OGBench's GCBC's sizes, with GCSL's ReLU, learned std, PyTorch's init and uniform (t, t + h) pairs
+  (``ogbench-gcbc`` below is the exact one);
 - ``time-varying``: GCSL's default, the horizon-conditioned pi(a | s, g, h) with ``max_horizon`` = the env's time
   limit (1,000 steps for the point mazes, 200 for ``cube-single``, whose dataset episodes are 1,000 steps long:
   relabeled horizons there exceed what evaluation commands), 3 bins;
@@ -109,7 +110,7 @@ DATASETS = (
 # name -> (algorithm class, its keyword arguments besides policy, env, buffer_size, batch_size, seed and device)
 VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
     "gcsl-paper": (GCSL, dict(policy_kwargs=dict(horizon_conditioned=False))),
-    "gcbc": (
+    "gaussian-512": (
         GCSL,
         dict(
             policy_kwargs=dict(action_head="gaussian", horizon_conditioned=False, net_arch=[512, 512, 512]),

@@ -3,8 +3,9 @@ Plot the OGBench benchmark (``benchmarks/offline/ogbench_offline.py``): one pane
 rate (%) against gradient steps, a line per variant (mean over seeds, standard deviation shaded), and OGBench's
 published GCBC number (after 1M gradient steps) as a dashed line. Writes the figure's tables into ``docs/ogbench.md``,
 between ``<!-- ogbench-results:begin -->`` and ``<!-- ogbench-results:end -->`` (and prints them): a summary, a row
-per dataset and a column per variant with the overall success at the variant's last step, mean +- std (seeds), beside
-a column per method of OGBench's paper with its published number (``ogbench_offline.PUBLISHED``); then per dataset,
+per dataset and a column per variant with the overall success at the variant's last step, mean +- std (seeds); the
+same rows with a column per method of OGBench's paper and its published number (``ogbench_offline.PUBLISHED``); then
+per dataset,
 a row per variant with its success at every evaluation and per task at the last one::
 
     python -m benchmarks plot_ogbench [--csv benchmarks/results/ogbench.csv] [--output docs/figures/ogbench.png] \\
@@ -160,9 +161,13 @@ def curve_table(runs: pd.DataFrame) -> str:
 def tables(results: pd.DataFrame) -> str:
     """:return: the Markdown of the summary table (:func:`table_rows`), then each dataset's :func:`curve_table`"""
     summary_rows = table_rows(results)
+    ours = [column for column in summary_rows[0] if column not in PUBLISHED_LABELS.values()]
+    published = ["dataset", *PUBLISHED_LABELS.values()]
     summary = (
-        "Overall success (%) at each variant's last step, mean ± std (seeds), beside OGBench's published numbers (1M "
-        f"gradient steps at batch 1024):\n\n{markdown_table(summary_rows, list(summary_rows[0]))}"
+        "Overall success (%) at each variant's last step, mean ± std (seeds):\n\n"
+        f"{markdown_table(summary_rows, ours)}\n\n"
+        "OGBench's published numbers (1M gradient steps at batch 1024), for comparison:\n\n"
+        f"{markdown_table(summary_rows, published)}"
     )
     curves = [curve_table(results[results["dataset"] == dataset]) for dataset in dict.fromkeys(results["dataset"])]
     return "\n\n".join([summary, *curves])

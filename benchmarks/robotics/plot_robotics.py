@@ -1,15 +1,14 @@
 """
-Plot the gymnasium-robotics runs of ``benchmarks/paper/figure3.py`` (``benchmarks/results/robotics.csv``) and write their
-tables into ``docs/robotics.md``.
-
-One panel per env: the success rate against env steps of each row (GCSL, its variants, TD3 + HER, SAC + HER), the mean
-over seeds (line) and the standard deviation (shaded), in ``docs/figures/robotics_success.png``. In
-``docs/robotics.md`` the text between ``<!-- robotics-table:begin -->`` and ``<!-- robotics-table:end -->`` is
-replaced by, per env, two tables (success rate and final distance at every evaluation, mean +- std over seeds) with
-each row's training CPU time to its last evaluation (per seed, where recorded) and the ratio of its mean to TD3 +
-HER's at the same env steps (a row with a smaller budget is compared with TD3 + HER's time to that budget). CPU time,
-not wall-clock: the runs share 2 cores with each other and with other work, which stretches their wall-clock times by
-different amounts. Only the runs of each (row, env)'s largest budget are used::
+Plot the gymnasium-robotics runs of ``benchmarks/paper/figure3.py`` (``benchmarks/results/robotics.csv``) and write
+their tables into ``docs/robotics.md``. One panel per env: the success rate against env steps of each row (GCSL, its
+variants, TD3 + HER, SAC + HER), the mean over seeds (line) and the standard deviation (shaded), in
+``docs/figures/robotics_success.png``. In ``docs/robotics.md`` the text between ``<!-- robotics-table:begin -->`` and
+``<!-- robotics-table:end -->`` is replaced by, per env, one table (the success rate at about each quarter of the
+budget and the final distance at the end, mean +- std over seeds; the figure has every evaluation) with each row's
+training CPU time to its last evaluation (per seed, where recorded) and the ratio of its mean to TD3 + HER's at the
+same env steps (a row with a smaller budget is compared with TD3 + HER's time to that budget). CPU time, not
+wall-clock: the runs share 2 cores with each other and with other work, which stretches their wall-clock times by different
+amounts. Only the runs of each (row, env)'s largest budget are used::
 
     python -m benchmarks plot_robotics
 """
@@ -89,38 +88,50 @@ def plot(results: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
+def shown_steps(steps: Sequence[int], points: int = 4) -> list[int]:
+    """
+    :param steps: an env's evaluation steps, ascending
+    :param points: how many to show
+    :return: the evaluations at about each quarter of the budget (the first evaluation at or after it), the last
+        included: the tables stay narrow, the figure has every evaluation
+    """
+    budget = steps[-1]
+    return list(dict.fromkeys(next(step for step in steps if step >= budget * k / points) for k in range(1, points + 1)))
+
+
 def env_tables(runs: pd.DataFrame) -> str:
     """
     :param runs: the selected rows of one env
-    :return: its Markdown tables: success rate, then final distance, at every evaluation (mean +- std over seeds, or
-        the value of a single seed), with the training CPU time to the last evaluation and its ratio to TD3 + HER's
-        time to the same env steps
+    :return: its Markdown table: the success rate at about each quarter of the budget and the final distance at the
+        end (mean +- std over seeds, or the value of a single seed), with the training CPU time to the last evaluation
+        and its ratio to TD3 + HER's time to the same env steps
     """
-    steps = sorted(runs["timesteps"].unique())
-    last = runs[runs["timesteps"] == runs["budget"]]
+    steps = shown_steps(sorted(runs["timesteps"].unique()))
     reference = runs[runs["algo"] == REFERENCE]
-    sections = []
-    for metric, name, digits in (("success_rate", "success rate", 2), ("final_distance", "final distance", 3)):
-        header = ["row", "seeds", *(f"{step / 1000:g}k" for step in steps)]
-        if metric == "success_rate":
-            header += ["CPU time (s) per seed", f"/ {label(REFERENCE)}'s"]
-        rows = []
-        for algo in dict.fromkeys(runs["algo"]):
-            algo_runs = runs[runs["algo"] == algo]
-            cells = [label(algo), str(algo_runs["seed"].nunique())]
-            for step in steps:
-                values = algo_runs.loc[algo_runs["timesteps"] == step, metric]
-                cells.append(seeds_cell(values, digits))
-            if metric == "success_rate":
-                times = last.loc[last["algo"] == algo, "cpu_seconds"].dropna()
-                cells.append(", ".join(f"{time:,.0f}" for time in times) if len(times) else "-")
-                # TD3 + HER's CPU time to this row's budget
-                anchor = reference.loc[reference["timesteps"] == algo_runs["budget"].max(), "cpu_seconds"].dropna()
-                ratio = times.mean() / anchor.mean() if len(times) and len(anchor) else None
-                cells.append(f"{ratio:.2f}" if ratio is not None else "-")
-            rows.append(dict(zip(header, cells, strict=True)))
-        sections.append(f"{name.capitalize()} at each evaluation:\n\n{markdown_table(rows, header)}")
-    return "\n\n".join(sections)
+    header = [
+        "row",
+        "seeds",
+        *(f"success {step / 1000:g}k" for step in steps),
+        "final distance",
+        "CPU s per seed",
+        f"/ {label(REFERENCE)}'s",
+    ]
+    rows = []
+    for algo in dict.fromkeys(runs["algo"]):
+        algo_runs = runs[runs["algo"] == algo]
+        budget = algo_runs["budget"].max()
+        last = algo_runs[algo_runs["timesteps"] == budget]
+        cells = [label(algo), str(algo_runs["seed"].nunique())]
+        cells += [seeds_cell(algo_runs.loc[algo_runs["timesteps"] == step, "success_rate"], 2) for step in steps]
+        cells.append(seeds_cell(last["final_distance"], 3))
+        times = last["cpu_seconds"].dropna()
+        cells.append(", ".join(f"{time:,.0f}" for time in times) if len(times) else "-")
+        # TD3 + HER's CPU time to this row's budget
+        anchor = reference.loc[reference["timesteps"] == budget, "cpu_seconds"].dropna()
+        ratio = times.mean() / anchor.mean() if len(times) and len(anchor) else None
+        cells.append(f"{ratio:.2f}" if ratio is not None else "-")
+        rows.append(dict(zip(header, cells, strict=True)))
+    return markdown_table(rows, header)
 
 
 def tables(results: pd.DataFrame) -> str:
