@@ -227,6 +227,19 @@ def merge_csv_rows(
     return len(added)
 
 
+def plan_summary(todo: int, done: int, output: Path | str) -> str:
+    """
+    :param todo: the runs a command will train
+    :param done: the runs it skips because ``output`` holds their rows
+    :param output: the command's CSV
+    :return: what the command will do, and how to run the skipped rows again (it does not reproduce them as it is)
+    """
+    summary = f"{todo} runs to do, {done} already in {output}"
+    if done:
+        summary += " (kept as they are; to run them again, give another --output)"
+    return summary
+
+
 def finished_runs(path: Path | str, key_columns: Sequence[str]) -> set[tuple[Any, ...]]:
     """
     The runs a results CSV already holds, for scripts that append each finished run's rows and skip those runs when

@@ -33,7 +33,8 @@ def test_offline_rerun_skips_finished_runs_and_adds_new_ones(tmp_path):
     assert rows["steps"].tolist() == [20, 40]
 
     again = run_script("offline.py", *tiny, "--kinds", "expert")
-    assert "0 runs to do, 1 already" in again and "| GoalFourRooms-v0 | expert | 3 | 1 | 40 |" in again
+    assert "0 runs to do, 1 already" in again and "give another --output" in again
+    assert "| GoalFourRooms-v0 | expert | 3 | 1 | 40 |" in again
     pd.testing.assert_frame_equal(pd.read_csv(output), rows)  # nothing redone, nothing lost
 
     run_script("offline.py", *tiny, "--kinds", "expert", "random")  # only the new dataset is trained

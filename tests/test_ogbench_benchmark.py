@@ -84,7 +84,7 @@ def test_a_rerun_adds_nothing_and_trains_nothing(
     monkeypatch.setattr(ogbench_envs, "evaluate_ogbench", lambda *args, **kwargs: calls.append("evaluate"))
     ogbench_offline.main(tiny_args(**tiny))
     assert calls == []
-    assert "0 runs to do, 1 already in" in capsys.readouterr().out
+    assert "0 runs to do, 1 already in" in (out := capsys.readouterr().out) and "to run them again" in out
     pd.testing.assert_frame_equal(pd.read_csv(tiny["output"]), before)
 
 

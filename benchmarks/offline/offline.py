@@ -36,6 +36,7 @@ from benchmarks.common import (
     evaluation_row,
     finished_runs,
     mean_std,
+    plan_summary,
     print_table,
     register_envs,
     run_as_completed,
@@ -139,7 +140,7 @@ def main() -> None:
     runs = [key for key in planned if (*key, args.gradient_steps) not in finished]
     print(
         f"Offline GCSL on {describe_machine()}: {args.gradient_steps} steps, seeds {args.seeds}, "
-        f"{len(runs)} runs to do, {len(planned) - len(runs)} already in {args.output}",
+        f"{plan_summary(len(runs), len(planned) - len(runs), args.output)}",
         flush=True,
     )
     for run_rows in run_as_completed(run, [(*key, args) for key in runs], args.jobs):

@@ -92,6 +92,7 @@ from benchmarks.common import (
     describe_machine,
     mean_std,
     merge_csv_rows,
+    plan_summary,
     print_table,
     read_json,
     run_as_completed,
@@ -544,8 +545,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     todo = [planned for planned in runs if not set(targets) <= done_steps(existing, planned)]
     print(
         f"OGBench offline on {describe_machine()}: {args.gradient_steps} gradient steps at batch {args.batch_size}, "
-        f"evaluations at {targets}, seeds {args.seeds}; {len(todo)} runs to do, {len(runs) - len(todo)} already in "
-        f"{args.output}",
+        f"evaluations at {targets}, seeds {args.seeds}; {plan_summary(len(todo), len(runs) - len(todo), args.output)}",
         flush=True,
     )
     if args.jobs == 1:

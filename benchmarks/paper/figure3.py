@@ -506,7 +506,11 @@ def main() -> None:
     log_folder = args.log_folder.resolve()
     summary = read_summary(args.output)
     for run in [run for run in runs if in_summary(run, args.eval_freq, summary)]:
-        print(f"in {args.output} already: {run.algo} {run.env_id} seed {run.seed} ({run.timesteps} steps)", flush=True)
+        print(
+            f"in {args.output} already, kept as it is: {run.algo} {run.env_id} seed {run.seed} ({run.timesteps} steps); "
+            "to run it again, give another --output",
+            flush=True,
+        )
         runs.remove(run)
     for run in runs:
         try:

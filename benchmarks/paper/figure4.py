@@ -87,6 +87,7 @@ from benchmarks.common import (
     finished_runs,
     load_hyperparams,
     mean_std,
+    plan_summary,
     read_json,
     run_as_completed,
     write_csv,
@@ -291,8 +292,9 @@ def main() -> None:
         for method in args.methods
         if not (method == "td3" and env_id in DISCRETE_ENVS)
     ]
-    jobs = [job for job in jobs if job not in finished]
-    print(f"Figure 4 on {describe_machine()}: {len(jobs)} runs to do, {len(finished)} finished in {args.output}", flush=True)
+    todo = [job for job in jobs if job not in finished]
+    print(f"Figure 4 on {describe_machine()}: {plan_summary(len(todo), len(jobs) - len(todo), args.output)}", flush=True)
+    jobs = todo
     settings = (args.eval_freq, args.eval_episodes)
     jobs = [(*job, *settings, buffer_sizes[job[1]], args.net_arch, args.batch_size, args.state_dir) for job in jobs]
     for rows in run_as_completed(run, jobs, args.jobs):

@@ -63,6 +63,7 @@ from benchmarks.common import (
     evaluate_checkpoint,
     evaluate_model,
     finished_runs,
+    plan_summary,
     print_table,
     read_json,
     run_as_completed,
@@ -260,7 +261,7 @@ def main() -> None:
     experts = [seed for seed in args.seeds if ("expert", seed, args.timesteps) not in finished]
     print(
         f"Figure 6 on {describe_machine()}: {args.timesteps} steps, {args.demos} demonstrations, seeds {args.seeds}, "
-        f"{len(runs)} runs to do",
+        f"{plan_summary(len(runs), len(args.seeds) * len(args.methods) - len(runs), args.output)}",
         flush=True,
     )
     for seed in experts:
