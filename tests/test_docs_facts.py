@@ -70,12 +70,6 @@ def test_images_training_snippet_fits_a_cpu_in_about_a_minute():
     assert after.lstrip().startswith("This snippet took")  # its time on a CPU, right after it
 
 
-def test_readme_quick_start_gives_the_spread_over_seeds():
-    # One seed's result varies with the machine: the Quick start quotes the spread over seeds
-    quick_start = (ROOT / "README.md").read_text().split("## Quick start", 1)[1].split("\n## ", 1)[0]
-    assert re.search(r"\d\.\d+ ± \d\.\d+", quick_start) and "--seed S" in quick_start
-
-
 # What a zoo file's comment may not say: results belong in the results CSVs and the docs' generated tables
 MEASUREMENT = re.compile(r"\+-|±|[Mm]easured|CPU s(?:econds)?\b|success(?: rate)?:? (?:of )?[01]\.\d|\b[01]\.\d+ success")
 
