@@ -5,6 +5,7 @@ Importing it loads neither torch nor gymnasium (``plot_figure3.py`` imports ``fi
 functions that need them import them.
 """
 
+import argparse
 import csv
 import json
 import os
@@ -151,6 +152,22 @@ def write_between_markers(text: str, path: Path, begin: str, end: str) -> None:
     else:
         document = document.rstrip("\n") + ("\n\n" if document else "") + block + "\n"
     path.write_text(document)
+
+
+def generator_parser(description: str, csv: str, figure: str, doc: str) -> argparse.ArgumentParser:
+    """
+    :param description: the generator's docstring
+    :param csv: its CSV's name in ``benchmarks/results``
+    :param figure: its figure's name in ``docs/figures``
+    :param doc: the page (in ``docs``) that holds its tables between markers
+    :return: the command line of a module that makes a figure and a page's tables from a CSV: ``--csv``, ``--figure``,
+        ``--doc``
+    """
+    parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--csv", type=Path, default=RESULTS_DIR / csv)
+    parser.add_argument("--figure", type=Path, default=REPO / "docs" / "figures" / figure)
+    parser.add_argument("--doc", type=Path, default=REPO / "docs" / doc, help="the page for the tables")
+    return parser
 
 
 def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> str:

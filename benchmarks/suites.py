@@ -478,10 +478,15 @@ SUITES: dict[str, Suite] = {
             ("soak",),
             ("zoo_hook_startup",),
         ),
+        tables=(("plot_soak",),),
     ),
 }
 
 
+# The docs' tables that no suite's plot module writes (benchmarks/doc_tables.py): made after the suites' tables
+DOC_TABLES: Command = ("doc_tables",)
+
+
 def all_tables() -> tuple[Command, ...]:
-    """:return: every suite's table commands, each once, in the order of the suites"""
-    return tuple(dict.fromkeys(table for suite in SUITES.values() for table in suite.tables))
+    """:return: every suite's table commands, each once, in the order of the suites, then ``DOC_TABLES``"""
+    return (*dict.fromkeys(table for suite in SUITES.values() for table in suite.tables), DOC_TABLES)

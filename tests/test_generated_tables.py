@@ -9,6 +9,7 @@ from benchmarks.common import RESULTS_DIR
 from benchmarks.offline import plot_ogbench
 from benchmarks.paper import plot_figure3
 from benchmarks.robotics import plot_robotics
+from benchmarks.speed import plot_soak
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
@@ -28,6 +29,11 @@ def test_ogbench_tables_are_the_csv():
 def test_robotics_tables_are_the_csv():
     results = plot_robotics.select(pd.read_csv(RESULTS_DIR / "robotics.csv"))
     assert plot_robotics.tables(results) == between(DOCS / "robotics.md", plot_robotics.BEGIN, plot_robotics.END)
+
+
+def test_soak_table_is_the_csv():
+    rows = pd.read_csv(RESULTS_DIR / "soak_rss.csv")
+    assert plot_soak.table(rows) == between(DOCS / "reliability.md", plot_soak.BEGIN, plot_soak.END)
 
 
 @pytest.mark.parametrize("tag, budgets", [("paper", [200_000, 1_000_000]), (None, [15_000])])

@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from benchmarks.__main__ import modules, shown
-from benchmarks.suites import SUITES, all_tables
+from benchmarks.suites import DOC_TABLES, SUITES, all_tables
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -19,7 +19,7 @@ def lab(*args: str) -> str:
 def test_every_suite_command_names_a_module_of_the_lab():
     commands = [command for suite in SUITES.values() for command in (*suite.runs, *suite.tables)]
     assert commands and {command[0] for command in commands} <= set(modules())
-    assert all(command[0].startswith("plot_") for command in all_tables())
+    assert all(command[0].startswith("plot_") or command == DOC_TABLES for command in all_tables())
 
 
 def test_list_and_dry_runs_print_the_commands():
@@ -35,5 +35,5 @@ def test_a_module_runs_with_its_own_command_line():
 
 def test_every_module_with_a_command_line_is_run_by_a_suite():
     # resumable_train is the runner figure3, ablation, figure4 and figure6 start for each zoo run
-    named = {command[0] for suite in SUITES.values() for command in (*suite.runs, *suite.tables)}
+    named = {command[0] for command in (*(run for suite in SUITES.values() for run in suite.runs), *all_tables())}
     assert set(modules()) - named == {"resumable_train"}

@@ -127,7 +127,7 @@ def test_a_stopped_run_resumes_from_its_checkpoint(tiny: dict[str, Path], tmp_pa
 def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], tmp_path: Path):
     figure, doc = tmp_path / "ogbench.png", tmp_path / "ogbench.md"
     doc.write_text("intro\n\n<!-- ogbench-results:begin -->\nold\n<!-- ogbench-results:end -->\n\nafter\n")
-    command = [sys.executable, "-m", "benchmarks", "plot_ogbench", "--csv", str(tiny["output"]), "--output", str(figure)]
+    command = [sys.executable, "-m", "benchmarks", "plot_ogbench", "--csv", str(tiny["output"]), "--figure", str(figure)]
     result = subprocess.run(
         [*command, "--doc", str(doc)],
         capture_output=True,

@@ -8,14 +8,13 @@ same rows with a column per method of OGBench's paper and its published number (
 per dataset,
 a row per variant with its success at every evaluation and per task at the last one::
 
-    python -m benchmarks plot_ogbench [--csv benchmarks/results/ogbench.csv] [--output docs/figures/ogbench.png] \\
+    python -m benchmarks plot_ogbench [--csv benchmarks/results/ogbench.csv] [--figure docs/figures/ogbench.png] \\
         [--doc docs/ogbench.md] [--batch-size 256]
 
 The CSV may hold runs of several batch sizes and dataset sizes: the plot shows one batch size (``--batch-size``,
 default the largest in the CSV) and, per dataset, the runs on its largest number of episodes.
 """
 
-import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -26,8 +25,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from benchmarks.common import (
-    REPO,
-    RESULTS_DIR,
+    generator_parser,
     markdown_table,
     plot_over_seeds,
     save_figure,
@@ -179,21 +177,18 @@ def main(argv: Sequence[str] | None = None) -> None:
 
     :param argv: the arguments (None: the command line's)
     """
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "ogbench.csv")
-    parser.add_argument("--output", type=Path, default=REPO / "docs" / "figures" / "ogbench.png")
-    parser.add_argument("--doc", type=Path, default=REPO / "docs" / "ogbench.md", help="the page for the tables")
+    parser = generator_parser(__doc__, "ogbench.csv", "ogbench.png", "ogbench.md")
     parser.add_argument("--batch-size", type=positive_int, help="the runs' batch size (default: the largest in the CSV)")
     args = parser.parse_args(argv)
     results = select(pd.read_csv(args.csv), args.batch_size)
     if results.empty:
         parser.error(f"{args.csv} has no runs with batch size {args.batch_size}")
-    plot(results, args.output)
+    plot(results, args.figure)
     text = tables(results)
     write_between_markers(text, args.doc, BEGIN, END)
     print(text)
     print(f"OGBench's published numbers: {PUBLISHED_SOURCE}")
-    print(f"Wrote {args.output} and the tables of {args.doc}")
+    print(f"Wrote {args.figure} and the tables of {args.doc}")
 
 
 if __name__ == "__main__":

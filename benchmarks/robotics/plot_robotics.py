@@ -13,7 +13,6 @@ amounts. Only the runs of each (row, env)'s largest budget are used::
     python -m benchmarks plot_robotics
 """
 
-import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -25,8 +24,7 @@ import pandas as pd
 from matplotlib.lines import Line2D
 
 from benchmarks.common import (
-    REPO,
-    RESULTS_DIR,
+    generator_parser,
     markdown_table,
     plot_over_seeds,
     save_figure,
@@ -150,10 +148,7 @@ def main(argv: Sequence[str] | None = None) -> None:
 
     :param argv: the arguments (None: the command line's)
     """
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--csv", type=Path, default=RESULTS_DIR / "robotics.csv")
-    parser.add_argument("--figure", type=Path, default=REPO / "docs" / "figures" / "robotics_success.png")
-    parser.add_argument("--doc", type=Path, default=REPO / "docs" / "robotics.md")
+    parser = generator_parser(__doc__, "robotics.csv", "robotics_success.png", "robotics.md")
     args = parser.parse_args(argv)
     results = select(pd.read_csv(args.csv))
     if results.empty:
