@@ -212,9 +212,10 @@ def time_to_success_table(results: pd.DataFrame, target: float = 0.8) -> str:
 def offline_table(results: pd.DataFrame) -> str:
     """
     :param results: the rows of ``offline.csv``
-    :return: per env, the final success of each dataset (kind, episodes) and of the online baseline, at the largest
-        budget (mean ± std over seeds)
+    :return: per env, the final success of each dataset (kind, episodes) and of the online baseline with gcsl.yml's
+        settings, at the largest budget (mean ± std over seeds)
     """
+    results = results[results["variant"] == "zoo"]  # gcsl.yml's settings (offline.py's default --variant)
     budget = results["budget"].max()
     last = results[(results["budget"] == budget) & (results["steps"] == budget)]
     data = [

@@ -254,7 +254,8 @@ SUITES: dict[str, Suite] = {
         tables=(("plot_robotics",),),
     ),
     "recipe-screen": Suite(
-        "Which configuration should be the default: candidates on the short suite (offline: 25,000 gradient steps; "
+        "Which configuration should be the default: candidates on the short suite (offline: OGBench at 25,000 gradient "
+        "steps, FetchReach-v4 from 200 scripted-controller episodes at 20,000; "
         "online: PointMaze_UMaze-v3 and GoalPusher-v0 at 5e4, FetchReach-v4 at 2e4), 2 seeds",
         runs=tuple(
             (
@@ -283,6 +284,30 @@ SUITES: dict[str, Suite] = {
                 (("ogbench-gcbc",), ("--batch-size", "1024")),
                 (("wgcsl-5bins",), ()),
             )
+        )
+        + tuple(
+            (
+                "offline",
+                "--envs",
+                "FetchReach-v4",
+                "--kinds",
+                "expert",
+                "--episodes",
+                "200",
+                "--gradient-steps",
+                "20000",
+                "--eval-freq",
+                "5000",
+                "--seeds",
+                seed,
+                "--no-online",
+                "--variant",
+                variant,
+                "--output",
+                "benchmarks/results/screen_offline_fetchreach.csv",
+            )
+            for seed in ("0", "1")
+            for variant in ("zoo", "5bins", "gaussian", "9bins")
         )
         + tuple(
             (

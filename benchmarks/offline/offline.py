@@ -47,7 +47,17 @@ from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "FetchReach-v4")
 KINDS = ("expert", "noisy-expert", "random")
-COLUMNS = ("env", "data", "episodes", "seed", "budget", "steps", "success_rate", "final_distance", "wall_seconds")
+COLUMNS = (
+    "env", "data", "episodes", "seed", "budget", "steps", "success_rate", "final_distance", "wall_seconds",
+    "variant", "machine",
+)  # fmt: skip
+# The model's settings (--variant): zoo_hyperparams/gcsl.yml's entry of the env, with these changes
+VARIANTS: dict[str, dict[str, Any]] = {
+    "zoo": {},
+    "5bins": dict(policy_kwargs=dict(n_bins=5)),
+    "9bins": dict(policy_kwargs=dict(n_bins=9)),
+    "gaussian": dict(policy_kwargs=dict(action_head="gaussian")),
+}
 DATA_SEED_OFFSET = 4000
 
 
@@ -77,7 +87,8 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
 
     def evaluate(model: Any, steps: int) -> None:
         row = dict(env=env_id, data=data, episodes=n_episodes, seed=seed, budget=args.gradient_steps, steps=steps)
-        rows.append(evaluation_row(row, model, env_id, seed, args.eval_episodes, start))
+        row = evaluation_row(row, model, env_id, seed, args.eval_episodes, start)
+        rows.append({**row, "variant": args.variant, "machine": describe_machine()})
 
     class Checkpoints(BaseCallback):
         """Evaluates every ``eval_freq`` calls: gradient steps offline, env steps online."""
@@ -90,6 +101,8 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
     register_envs(env_id)
     env = make_goal_env(env_id)
     kwargs = zoo_model_kwargs("gcsl", env_id, args.gradient_steps)
+    changes = VARIANTS[args.variant]
+    kwargs = {**kwargs, **changes, "policy_kwargs": {**kwargs.get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}}
     callback = Checkpoints()
     if data == "online":
         model = GCSL("MultiInputPolicy", env, seed=seed, device="cpu", **kwargs)
@@ -124,6 +137,7 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0, 1, 2])
     parser.add_argument("--no-online", action="store_true", help="skip the online baseline")
     parser.add_argument("--jobs", type=positive_int, default=1, help="runs at a time (one process and thread each)")
+    parser.add_argument("--variant", default="zoo", choices=list(VARIANTS), help="the model's settings (VARIANTS)")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "offline.csv")
     args = parser.parse_args()
 
@@ -136,10 +150,10 @@ def main() -> None:
             *([] if args.no_online else [("online", 0)]),
         ]
     ]
-    finished = finished_runs(args.output, ("env", "data", "episodes", "seed", "budget"))
-    runs = [key for key in planned if (*key, args.gradient_steps) not in finished]
+    finished = finished_runs(args.output, ("env", "data", "episodes", "seed", "budget", "variant"))
+    runs = [key for key in planned if (*key, args.gradient_steps, args.variant) not in finished]
     print(
-        f"Offline GCSL on {describe_machine()}: {args.gradient_steps} steps, seeds {args.seeds}, "
+        f"Offline GCSL ({args.variant}) on {describe_machine()}: {args.gradient_steps} steps, seeds {args.seeds}, "
         f"{plan_summary(len(runs), len(planned) - len(runs), args.output)}",
         flush=True,
     )
@@ -151,7 +165,8 @@ def main() -> None:
     import pandas as pd
 
     results = pd.read_csv(args.output)
-    results = results[(results["budget"] == args.gradient_steps) & (results["steps"] == args.gradient_steps)]
+    last_steps = (results["budget"] == args.gradient_steps) & (results["steps"] == args.gradient_steps)
+    results = results[last_steps & (results["variant"] == args.variant)]
     table = []
     for env_id, kind, n_episodes in dict.fromkeys(key[:3] for key in planned):
         last = results[(results["env"] == env_id) & (results["data"] == kind) & (results["episodes"] == n_episodes)]
