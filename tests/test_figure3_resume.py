@@ -79,7 +79,8 @@ def test_resume_after_sigkill(tmp_path):
     # Nor is it when only summary.csv remembers it (a fresh checkout: the git-ignored log folder is gone)
     shutil.rmtree(tmp_path / "logs")
     result = subprocess.run(_figure3(tmp_path), cwd=ROOT, check=True, capture_output=True, text=True, timeout=900)
-    assert f"already: gcsl GoalFourRooms-v0 seed 0 ({BUDGET} steps)" in result.stdout
+    assert f"already, kept as it is: gcsl GoalFourRooms-v0 seed 0 ({BUDGET} steps)" in result.stdout
+    assert "to run it again, give another --output" in result.stdout
     assert not (tmp_path / "logs" / RUN).exists()
     assert summary.read_text() == before
 
