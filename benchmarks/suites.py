@@ -40,7 +40,7 @@ SCREEN_ONLINE = (
     "screen_wgcsl_sampled",
     "screen_gcsl_5bins",
     "screen_wgcsl_5bins",
-    "screen_gcsl_future",
+    "screen_gcsl_5bins_future",
 )
 
 
@@ -278,7 +278,13 @@ SUITES: dict[str, Suite] = {
             for seed in ("0", "1")
             for variants, batch in (
                 (
-                    ("time-varying-5bins-future", "time-varying-9bins", "time-invariant-5bins", "time-varying-5bins"),
+                    (
+                        "time-varying-5bins-future",
+                        "time-varying-9bins",
+                        "time-varying-9bins-future",
+                        "time-invariant-5bins",
+                        "time-varying-5bins",
+                    ),
                     (),
                 ),
                 (("ogbench-gcbc",), ("--batch-size", "1024")),

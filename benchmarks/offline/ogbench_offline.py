@@ -33,6 +33,7 @@ Variants (:data:`VARIANTS`):
 - ``time-varying-5bins-future``: ``time-varying-5bins`` with OGBench's goal sampling (``goal_sampling="future"``);
 - ``time-invariant-5bins``: 5 bins without the horizon input;
 - ``time-varying-9bins``: ``time-varying`` over 9 bins;
+- ``time-varying-9bins-future``: ``time-varying-9bins`` with OGBench's goal sampling;
 - ``wgcsl-5bins``: ``wgcsl`` over 5 bins.
 
 The cut from OGBench's budget: OGBench trains GCBC for 1M gradient steps at batch 1,024 (a [512, 512, 512] MLP, Adam
@@ -127,6 +128,7 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
     "time-varying-5bins-future": (GCSL, dict(policy_kwargs=dict(n_bins=5), replay_buffer_kwargs=dict(goal_sampling="future"))),
     "time-invariant-5bins": (GCSL, dict(policy_kwargs=dict(n_bins=5, horizon_conditioned=False))),
     "time-varying-9bins": (GCSL, dict(policy_kwargs=dict(n_bins=9))),
+    "time-varying-9bins-future": (GCSL, dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"))),
     "wgcsl-5bins": (WGCSL, dict(policy_kwargs=dict(n_bins=5))),
 }
 # The methods of OGBench's benchmark table, in its order

@@ -156,11 +156,11 @@ METHODS = {
         Method("screen_gcsl_sampled", "gcsl", "defaults, sampled evaluation", evaluates="screen_gcsl", deterministic=False),
         Method("screen_gcsl_5bins", "gcsl", "5 bins", "gcsl", (("policy_kwargs", "dict(n_bins=5)"),)),
         Method(
-            "screen_gcsl_future",
+            "screen_gcsl_5bins_future",
             "gcsl",
-            "state-then-future goals",
+            "5 bins, state-then-future goals",
             "gcsl",
-            (("policy_kwargs", "dict()"), ("replay_buffer_kwargs", "dict(goal_sampling='future')")),
+            (("policy_kwargs", "dict(n_bins=5)"), ("replay_buffer_kwargs", "dict(goal_sampling='future')")),
         ),
         Method("screen_wgcsl", "wgcsl", "WGCSL weights", "gcsl", (("policy_kwargs", "dict()"), *HALF_UPDATES)),
         Method(
