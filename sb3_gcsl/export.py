@@ -74,11 +74,11 @@ def export_onnx(model: GCSL | GCSLPolicy, path: str | os.PathLike, opset_version
     bounds, Discrete and MultiDiscrete actions as ints). Observation preprocessing (flattening, one-hot encoding,
     division of images by 255) is part of the graph; wrappers outside the policy (e.g. ``VecNormalize``) are not.
 
-    :param model: a ``GCSL`` model or its ``GCSLPolicy``
+    :param model: a ``GCSL`` model (its ``acting_policy`` is exported) or a ``GCSLPolicy``
     :param path: the ``.onnx`` file to write
     :param opset_version: ONNX opset of the graph
     """
-    policy = getattr(model, "policy", model)
+    policy = getattr(model, "acting_policy", model)  # a model with ema_decay acts with the averaged weights
     if not isinstance(policy, GCSLPolicy):
         raise TypeError(
             f"export_onnx needs a GCSL model or a GCSLPolicy, got {type(model).__name__}. "

@@ -4,6 +4,7 @@ plain episodes, checking every episode against a policy's spaces, mapping contin
 ``OfflineEnv``, the stand-in env of a model that only learns offline. ``GCSL.add_demonstrations`` uses it.
 """
 
+import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -39,6 +40,21 @@ class BinMapping:
     n_actions: int
     mean_distance: float
     max_distance: float
+
+    def warn_if_inexact(self, bin_sizes: Any) -> None:
+        """
+        Warn once when an action was not on a bin (farther than ``BIN_MATCH_TOLERANCE``), naming the fixes.
+
+        :param bin_sizes: the policy's bins per action dimension (as its discretizer's ``sizes``)
+        """
+        if self.max_distance > BIN_MATCH_TOLERANCE:
+            warnings.warn(
+                f"add_demonstrations mapped {self.n_actions} continuous actions to the nearest of the policy's "
+                f"{bin_sizes} bins: distance to the bin mean {self.mean_distance:.4g}, max "
+                f"{self.max_distance:.4g} (env action units). To imitate continuous actions as they are, use "
+                "policy_kwargs=dict(action_head='gaussian') (docs/demonstrations.md); more bins (n_bins=...) map closer.",
+                stacklevel=3,
+            )
 
 
 def prepare_episodes(

@@ -1,11 +1,13 @@
 """Features extractors of goal-conditioned policies with image observations and image goals."""
 
 from collections.abc import Sequence
+from typing import Any
 
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.preprocessing import get_flattened_obs_dim, is_image_space
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
 # The paper's convolutional encoder (Ghosh et al., Appendix A.1): kernels, channels and (our choice) strides
@@ -165,3 +167,32 @@ def init_mlp(mlp: nn.Sequential, weight_init: str, output_gain: float = 0.1) -> 
     for index, linear in enumerate(linears):
         nn.init.xavier_uniform_(linear.weight, gain=output_gain if index == len(linears) - 1 else 1.0)
         nn.init.zeros_(linear.bias)
+
+
+def skip_duplicate_image(
+    env: VecEnv, observation_space: spaces.Dict, replay_buffer_kwargs: dict[str, Any], policy_kwargs: dict[str, Any]
+) -> None:
+    """
+    When the achieved goal is an observation image (the image envs' ``achieved_goal_key``, or
+    ``replay_buffer_kwargs``), the default image encoder leaves ``achieved_goal`` out of the policy's input: it is
+    that same image. Decided at construction and written into the kwargs (saved with the model), so that a loaded model
+    keeps its layout.
+
+    :param env: the model's env
+    :param observation_space: its observation space
+    :param replay_buffer_kwargs: the model's replay buffer kwargs (``achieved_goal_key`` is set from the env's)
+    :param policy_kwargs: the model's policy kwargs (``features_extractor_kwargs`` gains ``skip_keys``)
+    """
+    if "achieved_goal_key" not in replay_buffer_kwargs and env.has_attr("achieved_goal_key"):
+        replay_buffer_kwargs["achieved_goal_key"] = env.get_attr("achieved_goal_key", indices=[0])[0]
+    key = replay_buffer_kwargs.get("achieved_goal_key")
+    extractor = policy_kwargs.get("features_extractor_class")
+    if (
+        key in image_keys(observation_space)
+        and key != "achieved_goal"
+        and (extractor is None or issubclass(extractor, GoalImageExtractor))
+    ):
+        policy_kwargs["features_extractor_kwargs"] = {
+            "skip_keys": ("achieved_goal",),
+            **policy_kwargs.get("features_extractor_kwargs", {}),
+        }

@@ -1,6 +1,6 @@
+import copy
 import io
 import pathlib
-import warnings
 from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
@@ -20,15 +20,16 @@ from stable_baselines3.common.type_aliases import (
     TrainFreq,
     TrainFrequencyUnit,
 )
+from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer, GCSLReplayBufferSamples
-from sb3_gcsl.common.datasets import BIN_MATCH_TOLERANCE, prepare_episodes
+from sb3_gcsl.common.datasets import prepare_episodes
 from sb3_gcsl.common.horizon import DEFAULT_HORIZON, EpisodeStepCounter, time_limit
 from sb3_gcsl.common.offline import offline_training_loop
 from sb3_gcsl.common.save_util import atomic_destination, check_model_file, load_gcsl_replay_buffer
 from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
-from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys
+from sb3_gcsl.common.torch_layers import skip_duplicate_image
 from sb3_gcsl.common.validation import check_int
 from sb3_gcsl.gcsl.hyperparameters import check_hyperparameters, check_train_freq
 from sb3_gcsl.gcsl.policies import GCSLPolicy, MultiInputPolicy
@@ -84,6 +85,9 @@ class GCSL(OffPolicyAlgorithm):
         (paper, A.1); alpha < 1 explores more, 0 is uniform, ``float("inf")`` takes the most likely action (the
         authors' code collects this way). Read at every step: changing it on the model takes effect at once
     :param exploration_epsilon: probability of replacing a stochastic action by a uniformly random one
+    :param ema_decay: keep an exponential moving average of the policy's weights, ``ema_policy``, updated after every
+        gradient step with this decay (e.g. 0.999; 0 keeps none): ``predict`` (evaluation, the zoo's ``enjoy``) and
+        ``export_onnx`` then act with the averaged weights, rollouts with the trained ones, as TD3 with its actor
     :param replay_buffer_class: ``GCSLReplayBuffer`` or a subclass
     :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``). Unless it
         sets ``achieved_goal_key``, an env with an ``achieved_goal_key`` attribute (the image envs of
@@ -118,6 +122,7 @@ class GCSL(OffPolicyAlgorithm):
         random_exploration_steps: int = 10_000,
         exploration_alpha: float = 1.0,
         exploration_epsilon: float = 0.0,
+        ema_decay: float = 0.0,
         replay_buffer_class: type[GCSLReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -136,7 +141,7 @@ class GCSL(OffPolicyAlgorithm):
             )
         check_hyperparameters(
             learning_rate, buffer_size, learning_starts, batch_size, gradient_steps, random_exploration_steps,
-            exploration_alpha, exploration_epsilon, replay_buffer_class,
+            exploration_alpha, exploration_epsilon, ema_decay, replay_buffer_class,
         )  # fmt: skip
         if env is not None:
             env = maybe_make_env(env, verbose)
@@ -168,6 +173,8 @@ class GCSL(OffPolicyAlgorithm):
         self.random_exploration_steps = random_exploration_steps
         self.exploration_alpha = exploration_alpha
         self.exploration_epsilon = exploration_epsilon
+        self.ema_decay = ema_decay
+        self.ema_policy: GCSLPolicy | None = None
         # Steps taken in each env's episode during rollouts: the remaining horizon of a horizon-conditioned policy
         self._rollout_steps = EpisodeStepCounter()
         # Saved with the model, so that a load with another number of envs derives the default again
@@ -180,7 +187,7 @@ class GCSL(OffPolicyAlgorithm):
                     f"buffer_size={self.buffer_size} cannot hold one episode ({self.horizon} steps) of each of the "
                     f"{self.n_envs} envs; use at least {self.horizon * self.n_envs}."
                 )
-            self._skip_duplicate_image()
+            skip_duplicate_image(self.env, self.observation_space, self.replay_buffer_kwargs, self.policy_kwargs)
         self._resolve_horizon_input()
         if _init_setup_model:
             self._setup_model()
@@ -212,26 +219,6 @@ class GCSL(OffPolicyAlgorithm):
                 else "Time-invariant policy pi(a | s, g)"
             )
 
-    def _skip_duplicate_image(self) -> None:
-        """
-        When the achieved goal is an observation image (the image envs' ``achieved_goal_key``, or
-        ``replay_buffer_kwargs``), the default image encoder leaves ``achieved_goal`` out of the policy's input: it is
-        that same image. Decided at construction and saved in ``policy_kwargs``, so a loaded model keeps its layout.
-        """
-        if "achieved_goal_key" not in self.replay_buffer_kwargs and self.env.has_attr("achieved_goal_key"):
-            self.replay_buffer_kwargs["achieved_goal_key"] = self.env.get_attr("achieved_goal_key", indices=[0])[0]
-        key = self.replay_buffer_kwargs.get("achieved_goal_key")
-        extractor = self.policy_kwargs.get("features_extractor_class")
-        if (
-            key in image_keys(self.observation_space)  # type: ignore[arg-type]
-            and key != "achieved_goal"
-            and (extractor is None or issubclass(extractor, GoalImageExtractor))
-        ):
-            self.policy_kwargs["features_extractor_kwargs"] = {
-                "skip_keys": ("achieved_goal",),
-                **self.policy_kwargs.get("features_extractor_kwargs", {}),
-            }
-
     def _resolve_train_freq(self) -> None:
         """
         Derive the default ``train_freq`` (``None``) from the current number of envs, then check it. Runs at
@@ -256,6 +243,28 @@ class GCSL(OffPolicyAlgorithm):
                 **self.replay_buffer_kwargs,
             )
         super()._setup_model()
+        # A copy, not a new policy: building one would draw its init from the seeded generator and change training
+        self.ema_policy = copy.deepcopy(self.policy).requires_grad_(False) if self.ema_decay > 0 else None
+
+    @property
+    def acting_policy(self) -> GCSLPolicy:
+        """:return: the policy that ``predict`` and ``export_onnx`` use: ``ema_policy`` if kept, else ``policy``"""
+        return self.policy if self.ema_policy is None else self.ema_policy
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """SB3's ``predict``, with ``acting_policy``: the averaged weights when ``ema_decay`` > 0."""
+        return self.acting_policy.predict(observation, state, episode_start, deterministic)  # type: ignore[arg-type]
+
+    def _update_ema(self) -> None:
+        """After a gradient step: move ``ema_policy``'s weights towards the trained ones by ``1 - ema_decay``."""
+        if self.ema_policy is not None:
+            polyak_update(self.policy.parameters(), self.ema_policy.parameters(), 1.0 - self.ema_decay)
 
     def _setup_learn(
         self,
@@ -369,14 +378,12 @@ class GCSL(OffPolicyAlgorithm):
             self.policy.optimizer.zero_grad()
             loss.backward()
             self.policy.optimizer.step()
+            self._update_ema()
             stats.append(batch_stats)
         self._record_train_stats(gradient_steps, stats)
 
     def _has_finished_episode(self) -> bool:
-        """
-        :return: whether the replay buffer holds a finished episode, the first data relabeling can use (a ``learn``
-            budget can end before the first episode does: then ``train`` has nothing to learn from yet and skips)
-        """
+        """:return: whether the buffer holds a finished episode, the first data relabeling can use (else train skips)"""
         return self.replay_buffer._longest_episode > 0
 
     def _policy_loss(self, batch: GCSLReplayBufferSamples, weights: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
@@ -528,10 +535,10 @@ class GCSL(OffPolicyAlgorithm):
         self.replay_buffer = replay_buffer
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_rollout_steps"]
+        return [*super()._excluded_save_params(), "_rollout_steps", "ema_policy"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        return ["policy", "policy.optimizer"], []
+        return ["policy", "policy.optimizer", *(["ema_policy"] if self.ema_policy is not None else [])], []
 
     def add_demonstrations(self, source: Any) -> int:
         """
@@ -548,14 +555,8 @@ class GCSL(OffPolicyAlgorithm):
         """
         episodes, mapping = prepare_episodes(source, self.policy)
         self.replay_buffer.add_episodes(episodes)
-        if mapping is not None and mapping.max_distance > BIN_MATCH_TOLERANCE:
-            warnings.warn(
-                f"add_demonstrations mapped {mapping.n_actions} continuous actions to the nearest of the policy's "
-                f"{self.policy.discretizer.sizes} bins: distance to the bin mean {mapping.mean_distance:.4g}, max "
-                f"{mapping.max_distance:.4g} (env action units). To imitate continuous actions as they are, use "
-                "policy_kwargs=dict(action_head='gaussian') (docs/demonstrations.md); more bins (n_bins=...) map closer.",
-                stacklevel=2,
-            )
+        if mapping is not None:
+            mapping.warn_if_inexact(self.policy.discretizer.sizes)  # type: ignore[union-attr]
         return sum(len(actions) for _, actions in episodes)
 
     def train_offline(

@@ -16,6 +16,7 @@ def check_hyperparameters(
     random_exploration_steps: int,
     exploration_alpha: float,
     exploration_epsilon: float,
+    ema_decay: float,
     replay_buffer_class: type | None,
 ) -> None:
     """Raise a ``ValueError`` / ``TypeError`` naming the first invalid hyperparameter."""
@@ -31,7 +32,11 @@ def check_hyperparameters(
         isinstance(learning_rate, (int, float)) and np.isfinite(learning_rate) and learning_rate > 0
     ):
         raise ValueError(f"learning_rate must be a positive finite number or a schedule, got {learning_rate!r}.")
-    for name, value in (("exploration_alpha", exploration_alpha), ("exploration_epsilon", exploration_epsilon)):
+    for name, value in (
+        ("exploration_alpha", exploration_alpha),
+        ("exploration_epsilon", exploration_epsilon),
+        ("ema_decay", ema_decay),
+    ):
         if not is_real(value):
             raise TypeError(f"{name} must be a number, got {value!r}.")
     if not exploration_alpha >= 0.0:  # also rejects NaN
@@ -41,6 +46,8 @@ def check_hyperparameters(
         )
     if not 0.0 <= exploration_epsilon <= 1.0:
         raise ValueError(f"exploration_epsilon must be a probability in [0, 1], got {exploration_epsilon!r}.")
+    if not 0.0 <= ema_decay < 1.0:
+        raise ValueError(f"ema_decay must be in [0, 1) (e.g. 0.999; 0 keeps no average of the weights), got {ema_decay!r}.")
     if replay_buffer_class is not None and not (
         isinstance(replay_buffer_class, type) and issubclass(replay_buffer_class, GCSLReplayBuffer)
     ):

@@ -146,6 +146,7 @@ class WGCSL(GCSL):
             self.policy.optimizer.zero_grad()
             (loss + value_loss).backward()
             self.policy.optimizer.step()
+            self._update_ema()
             polyak_update(self.policy.value_net.parameters(), self.policy.value_net_target.parameters(), self.tau)
             stats.append(th.cat((policy_stats, th.stack((value_loss.detach(), weights.mean(), threshold)))))
         self._record_train_stats(gradient_steps, stats)
