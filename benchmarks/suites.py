@@ -344,6 +344,35 @@ SUITES: dict[str, Suite] = {
             )
         ),
     ),
+    "offline-collapse": Suite(
+        "Why offline success falls between checkpoints: the 5-bin time-varying policy on pointmaze-medium-navigate-v0, "
+        "evaluated every 5,000 of 25,000 gradient steps, with its trained weights and with their moving average "
+        "(ema_decay=0.999; the same training), 2 seeds",
+        runs=tuple(
+            (
+                "ogbench_offline",
+                "--datasets",
+                "pointmaze-medium-navigate-v0",
+                "--variants",
+                "time-varying-5bins",
+                "time-varying-5bins-ema",
+                "--gradient-steps",
+                "25000",
+                "--eval-at",
+                "5000",
+                "10000",
+                "15000",
+                "20000",
+                "--seeds",
+                seed,
+                "--log-dir",
+                "logs/ogbench-collapse",
+                "--output",
+                "benchmarks/results/collapse_offline.csv",
+            )
+            for seed in ("0", "1")
+        ),
+    ),
     "references": Suite(
         "Policies that learn nothing (uniform random, the zero action) under the paper's protocol (docs/RESULTS.md)",
         runs=(("reference_policies",),),
