@@ -279,6 +279,7 @@ SUITES: dict[str, Suite] = {
             for variants, batch in (
                 (
                     (
+                        "time-varying",
                         "time-varying-5bins-future",
                         "time-varying-9bins",
                         "time-varying-9bins-future",
@@ -343,6 +344,7 @@ SUITES: dict[str, Suite] = {
                 ("20000", "5000", ("FetchReach-v4",)),
             )
         ),
+        tables=(("plot_recipe",),),
     ),
     "offline-collapse": Suite(
         "Why offline success falls between checkpoints: the 5-bin time-varying policy on pointmaze-medium-navigate-v0, "
@@ -372,6 +374,7 @@ SUITES: dict[str, Suite] = {
             )
             for seed in ("0", "1")
         ),
+        tables=(("plot_recipe",),),
     ),
     "references": Suite(
         "Policies that learn nothing (uniform random, the zero action) under the paper's protocol (docs/RESULTS.md)",

@@ -1,0 +1,200 @@
+"""
+The tables and figures of ``docs/recipe.md``, from the CSVs of the ``recipe-screen`` and ``offline-collapse`` suites:
+
+- the screen (``screen_offline.csv``, ``screen_offline_fetchreach.csv``, ``screen_online.csv``): each candidate
+  configuration's success at the end of each short-suite task, mean ± std over seeds, between
+  ``<!-- recipe-screen:begin -->`` and ``<!-- recipe-screen:end -->``, and ``docs/figures/recipe_screen.png``
+  (every seed's final success per task);
+- the collapse diagnosis (``collapse_offline.csv``): success at every evaluation of each seed, with the trained
+  weights and with their moving average, between ``<!-- recipe-collapse:begin -->`` and ``<!-- recipe-collapse:end -->``,
+  and ``docs/figures/recipe_collapse.png``::
+
+    python -m benchmarks plot_recipe
+"""
+
+import argparse
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from benchmarks.common import REPO, RESULTS_DIR, markdown_table, save_figure, seeds_cell, write_between_markers
+
+SCREEN_BEGIN, SCREEN_END = "<!-- recipe-screen:begin -->", "<!-- recipe-screen:end -->"
+COLLAPSE_BEGIN, COLLAPSE_END = "<!-- recipe-collapse:begin -->", "<!-- recipe-collapse:end -->"
+FIGURES = REPO / "docs" / "figures"
+SCREEN_GRADIENT_STEPS = 25_000  # the OGBench runs' budget in the recipe-screen suite (screen_offline.csv)
+
+# Each screened configuration under one name, whichever CSV and column names it (variant or algo)
+CONFIGURATIONS: Mapping[str, str] = {
+    "zoo": "defaults (3 bins)",
+    "time-varying": "defaults (3 bins)",
+    "screen_gcsl": "defaults (3 bins)",
+    "screen_gcsl_sampled": "defaults, sampled evaluation",
+    "time-varying-5bins": "5 bins",
+    "5bins": "5 bins",
+    "screen_gcsl_5bins": "5 bins",
+    "time-varying-5bins-future": "5 bins, future goals",
+    "screen_gcsl_5bins_future": "5 bins, future goals",
+    "time-varying-9bins": "9 bins",
+    "9bins": "9 bins",
+    "time-varying-9bins-future": "9 bins, future goals",
+    "time-invariant-5bins": "5 bins, time-invariant",
+    "gaussian": "Gaussian head",
+    "ogbench-gcbc": "OGBench's GCBC",
+    "screen_wgcsl": "WGCSL weights",
+    "screen_wgcsl_sampled": "WGCSL weights, sampled evaluation",
+    "wgcsl-5bins": "WGCSL weights, 5 bins",
+    "screen_wgcsl_5bins": "WGCSL weights, 5 bins",
+}
+# The short suite's tasks, as (CSV, task column value) -> column header
+TASKS: Mapping[tuple[str, str], str] = {
+    ("screen_offline.csv", "pointmaze-medium-navigate-v0"): "medium-navigate, offline 25k",
+    ("screen_offline.csv", "pointmaze-medium-stitch-v0"): "medium-stitch, offline 25k",
+    ("screen_offline_fetchreach.csv", "FetchReach-v4"): "FetchReach, offline 20k",
+    ("screen_online.csv", "PointMaze_UMaze-v3"): "PointMaze_UMaze, 5e4",
+    ("screen_online.csv", "GoalPusher-v0"): "GoalPusher, 5e4",
+    ("screen_online.csv", "FetchReach-v4"): "FetchReach, 2e4",
+}
+
+
+def final_results(results_dir: Path = RESULTS_DIR) -> pd.DataFrame:
+    """
+    :param results_dir: the folder of the screen's CSVs
+    :return: one row per (configuration, task, seed): the success rate at the end of the run's budget
+    """
+    frames = []
+    for csv in dict.fromkeys(csv for csv, _ in TASKS):
+        rows = pd.read_csv(results_dir / csv)
+        if csv == "screen_offline.csv":
+            rows = rows.rename(columns={"dataset": "task", "overall": "success"})
+            rows = rows[rows["gradient_steps"] == SCREEN_GRADIENT_STEPS]
+            rows["configuration"] = rows["variant"]
+        elif csv == "screen_offline_fetchreach.csv":
+            rows = rows.rename(columns={"env": "task", "success_rate": "success"})
+            rows = rows[rows["steps"] == rows["budget"]]
+            rows["configuration"] = rows["variant"]
+        else:
+            rows = rows.rename(columns={"env": "task", "success_rate": "success"})
+            rows = rows[rows["timesteps"] == rows["budget"]]
+            rows["configuration"] = rows["algo"]
+        rows = rows.assign(column=[TASKS.get((csv, task)) for task in rows["task"]])
+        frames.append(rows[rows["column"].notna()][["configuration", "column", "seed", "success"]])
+    results = pd.concat(frames, ignore_index=True)
+    results["configuration"] = results["configuration"].map(CONFIGURATIONS)
+    return results.dropna(subset=["configuration"])
+
+
+def screen_table(results: pd.DataFrame) -> str:
+    """
+    :param results: :func:`final_results`
+    :return: the Markdown table: a row per configuration, a column per task, ``mean ± std (seeds)`` per cell
+    """
+    columns = list(TASKS.values())
+    rows = []
+    for configuration in dict.fromkeys(CONFIGURATIONS.values()):
+        runs = results[results["configuration"] == configuration]
+        if runs.empty:
+            continue
+        row = {"configuration": configuration}
+        for column in columns:
+            values = runs.loc[runs["column"] == column, "success"]
+            row[column] = f"{seeds_cell(values, 2)} ({len(values)})" if len(values) else "-"
+        rows.append(row)
+    return markdown_table(rows, ["configuration", *columns])
+
+
+def plot_screen(results: pd.DataFrame, path: Path) -> None:
+    """
+    :param results: :func:`final_results`
+    :param path: the PNG file: a panel per task, every seed's final success per configuration
+    """
+    configurations = list(dict.fromkeys(CONFIGURATIONS.values()))
+    fig, axes = plt.subplots(2, 3, figsize=(12, 7), sharex=True)
+    for ax, column in zip(axes.flat, TASKS.values(), strict=True):
+        runs = results[results["column"] == column]
+        ax.scatter(runs["success"], [configurations.index(name) for name in runs["configuration"]], s=18)
+        ax.set_yticks(range(len(configurations)), configurations if ax in axes[:, 0] else [""] * len(configurations))
+        ax.set_ylim(len(configurations) - 0.5, -0.5)
+        ax.set_xlim(-0.05, 1.05)
+        ax.set_title(column, fontsize=10)
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("final success (each seed)")
+    fig.suptitle("Candidates for the defaults on the short suite")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def collapse_table(rows: pd.DataFrame) -> str:
+    """
+    :param rows: the rows of ``collapse_offline.csv``
+    :return: the Markdown table: a row per (weights, seed), the overall success at each evaluation step
+    """
+    steps = sorted(rows["gradient_steps"].unique())
+    table = []
+    for (variant, seed), runs in rows.groupby(["variant", "seed"], sort=False):
+        success = runs.set_index("gradient_steps")["overall"]
+        row = {"weights": "moving average" if variant.endswith("-ema") else "trained", "seed": seed}
+        row.update({f"{step // 1000}k": (f"{success[step]:.2f}" if step in success else "-") for step in steps})
+        table.append(row)
+    table.sort(key=lambda row: (row["seed"], row["weights"] != "trained"))
+    episodes = rows.groupby("gradient_steps")["eval_episodes"].max()
+    note = ", ".join(f"{step // 1000}k: {count}" for step, count in episodes.items())
+    return f"{markdown_table(table, list(table[0]))}\n\nEpisodes per task at each step: {note}."
+
+
+def plot_collapse(rows: pd.DataFrame, path: Path) -> None:
+    """
+    :param rows: the rows of ``collapse_offline.csv``
+    :param path: the PNG file: overall success against gradient steps, a line per seed and kind of weights
+    """
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for (variant, seed), runs in rows.groupby(["variant", "seed"]):
+        average = variant.endswith("-ema")
+        ax.plot(
+            runs["gradient_steps"],
+            runs["overall"],
+            marker="o",
+            ls="--" if average else "-",
+            color=f"C{seed}",
+            label=f"seed {seed}, {'moving average' if average else 'trained weights'}",
+        )
+    ax.set_xlabel("gradient steps")
+    ax.set_ylabel("overall success")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_title("pointmaze-medium-navigate-v0, 5 bins, time-varying")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """
+    Write docs/recipe.md's tables and figures.
+
+    :param argv: the arguments (None: the command line's)
+    """
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--results", type=Path, default=RESULTS_DIR, help="the folder of the CSVs")
+    parser.add_argument("--figures", type=Path, default=FIGURES)
+    parser.add_argument("--doc", type=Path, default=REPO / "docs" / "recipe.md")
+    args = parser.parse_args(argv)
+    results = final_results(args.results)
+    plot_screen(results, args.figures / "recipe_screen.png")
+    write_between_markers(screen_table(results), args.doc, SCREEN_BEGIN, SCREEN_END)
+    collapse = args.results / "collapse_offline.csv"
+    if collapse.exists():
+        rows = pd.read_csv(collapse)
+        plot_collapse(rows, args.figures / "recipe_collapse.png")
+        write_between_markers(collapse_table(rows), args.doc, COLLAPSE_BEGIN, COLLAPSE_END)
+    print(screen_table(results))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,42 @@
+"""plot_recipe: the screen's cells are the final evaluations of each configuration, merged across its three CSVs."""
+
+from pathlib import Path
+
+import pandas as pd
+
+from benchmarks.offline import plot_recipe
+
+
+def _write(folder: Path) -> None:
+    offline = dict(dataset="pointmaze-medium-navigate-v0", eval_episodes=50)
+    pd.DataFrame(
+        [
+            dict(offline, variant="time-varying-5bins", seed=0, gradient_steps=10_000, overall=0.9),
+            dict(offline, variant="time-varying-5bins", seed=0, gradient_steps=25_000, overall=0.3),
+            dict(offline, variant="time-varying-5bins", seed=1, gradient_steps=25_000, overall=0.5),
+            dict(offline, variant="time-varying-9bins", seed=0, gradient_steps=10_000, overall=0.7),  # not finished
+        ]
+    ).to_csv(folder / "screen_offline.csv", index=False)
+    pd.DataFrame(
+        [
+            dict(env="FetchReach-v4", variant="5bins", seed=0, budget=20_000, steps=5_000, success_rate=0.2),
+            dict(env="FetchReach-v4", variant="5bins", seed=0, budget=20_000, steps=20_000, success_rate=1.0),
+        ]
+    ).to_csv(folder / "screen_offline_fetchreach.csv", index=False)
+    pd.DataFrame(
+        [
+            dict(algo="screen_gcsl_5bins", env="GoalPusher-v0", seed=0, budget=50_000, timesteps=50_000, success_rate=0.4),
+            dict(algo="screen_wgcsl", env="GoalPusher-v0", seed=0, budget=50_000, timesteps=40_000, success_rate=0.6),
+        ]
+    ).to_csv(folder / "screen_online.csv", index=False)
+
+
+def test_a_cell_is_the_mean_of_the_final_evaluations_of_each_seed(tmp_path: Path):
+    _write(tmp_path)
+    table = plot_recipe.screen_table(plot_recipe.final_results(tmp_path)).splitlines()
+    assert table[0].startswith("| configuration | medium-navigate, offline 25k |")
+    (five_bins,) = (line for line in table if line.startswith("| 5 bins |"))
+    # The offline variant, the FetchReach variant and the online algo of 5 bins are one row; the 10k row is not final
+    assert five_bins == "| 5 bins | 0.40 ± 0.10 (2) | - | 1.00 (1) | - | 0.40 (1) | - |"
+    # Unfinished runs (9 bins at 10k, WGCSL at 40,000 of 50,000 steps) have no cell, and a row with none is left out
+    assert not any(line.startswith(("| 9 bins |", "| WGCSL weights |")) for line in table)
