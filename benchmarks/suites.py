@@ -41,6 +41,8 @@ SCREEN_ONLINE = (
     "screen_gcsl_5bins",
     "screen_wgcsl_5bins",
     "screen_gcsl_5bins_future",
+    "screen_gcsl_9bins",
+    "screen_gcsl_9bins_future",
 )
 
 

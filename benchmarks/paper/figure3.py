@@ -162,6 +162,14 @@ METHODS = {
             "gcsl",
             (("policy_kwargs", "dict(n_bins=5)"), ("replay_buffer_kwargs", "dict(goal_sampling='future')")),
         ),
+        Method("screen_gcsl_9bins", "gcsl", "9 bins", "gcsl", (("policy_kwargs", "dict(n_bins=9)"),)),
+        Method(
+            "screen_gcsl_9bins_future",
+            "gcsl",
+            "9 bins, state-then-future goals",
+            "gcsl",
+            (("policy_kwargs", "dict(n_bins=9)"), ("replay_buffer_kwargs", "dict(goal_sampling='future')")),
+        ),
         Method("screen_wgcsl", "wgcsl", "WGCSL weights", "gcsl", (("policy_kwargs", "dict()"), *HALF_UPDATES)),
         Method(
             "screen_wgcsl_sampled", "wgcsl", "WGCSL weights, sampled evaluation", evaluates="screen_wgcsl", deterministic=False
