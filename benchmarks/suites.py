@@ -349,17 +349,16 @@ SUITES: dict[str, Suite] = {
         tables=(("plot_recipe",),),
     ),
     "offline-collapse": Suite(
-        "Why offline success falls between checkpoints: the 5-bin time-varying policy on pointmaze-medium-navigate-v0, "
-        "evaluated every 5,000 of 25,000 gradient steps, with its trained weights and with their moving average "
-        "(ema_decay=0.999; the same training), 2 seeds",
+        "Why offline success falls between checkpoints: the 5-bin time-varying policy, and 9 bins with state-then-future "
+        "goals, on pointmaze-medium-navigate-v0, evaluated every 5,000 of 25,000 gradient steps, with the trained "
+        "weights and with their moving average (ema_decay=0.999; the same training), 2 seeds",
         runs=tuple(
             (
                 "ogbench_offline",
                 "--datasets",
                 "pointmaze-medium-navigate-v0",
                 "--variants",
-                "time-varying-5bins",
-                "time-varying-5bins-ema",
+                *variants,
                 "--gradient-steps",
                 "25000",
                 "--eval-at",
@@ -375,6 +374,10 @@ SUITES: dict[str, Suite] = {
                 "benchmarks/results/collapse_offline.csv",
             )
             for seed in ("0", "1")
+            for variants in (
+                ("time-varying-5bins", "time-varying-5bins-ema"),
+                ("time-varying-9bins-future", "time-varying-9bins-future-ema"),
+            )
         ),
         tables=(("plot_recipe",),),
     ),

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from benchmarks.common import RESULTS_DIR
-from benchmarks.offline import plot_ogbench
+from benchmarks.offline import plot_ogbench, plot_recipe
 from benchmarks.paper import plot_figure3
 from benchmarks.robotics import plot_robotics
 from benchmarks.speed import plot_soak
@@ -43,3 +43,11 @@ def test_figure3_sections_are_the_csv(tag, budgets):
     begin, end = plot_figure3.markers(tag)
     text = (DOCS / "RESULTS.md").read_text()
     assert section == text[text.index(begin) : text.index(end) + len(end)]
+
+
+def test_recipe_tables_are_the_csvs():
+    page = DOCS / "recipe.md"
+    screen = plot_recipe.screen_table(plot_recipe.final_results())
+    assert screen == between(page, plot_recipe.SCREEN_BEGIN, plot_recipe.SCREEN_END)
+    collapse = plot_recipe.collapse_table(pd.read_csv(RESULTS_DIR / "collapse_offline.csv"))
+    assert collapse == between(page, plot_recipe.COLLAPSE_BEGIN, plot_recipe.COLLAPSE_END)

@@ -36,7 +36,8 @@ Variants (:data:`VARIANTS`):
 - ``time-varying-9bins-future``: ``time-varying-9bins`` with OGBench's goal sampling;
 - ``wgcsl-5bins``: ``wgcsl`` over 5 bins;
 - ``time-varying-5bins-ema``: ``time-varying-5bins`` acting with the moving average of its weights
-  (``ema_decay=0.999``); its trained weights are those of ``time-varying-5bins`` on the same seed and evaluation steps.
+  (``ema_decay=0.999``); its trained weights are those of ``time-varying-5bins`` on the same seed and evaluation steps;
+- ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``.
 
 The cut from OGBench's budget: OGBench trains GCBC for 1M gradient steps at batch 1,024 (a [512, 512, 512] MLP, Adam
 3e-4); this script defaults to 50,000 steps at batch 256 (``--gradient-steps``, ``--batch-size``), what fits a 2-core
@@ -133,6 +134,10 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
     "time-varying-9bins-future": (GCSL, dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"))),
     "wgcsl-5bins": (WGCSL, dict(policy_kwargs=dict(n_bins=5))),
     "time-varying-5bins-ema": (GCSL, dict(policy_kwargs=dict(n_bins=5), ema_decay=0.999)),
+    "time-varying-9bins-future-ema": (
+        GCSL,
+        dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999),
+    ),
 }
 # The methods of OGBench's benchmark table, in its order
 PUBLISHED_METHODS = ("GCBC", "GCIVL", "GCIQL", "QRL", "CRL", "HIQL")

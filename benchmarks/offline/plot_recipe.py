@@ -132,19 +132,27 @@ def plot_screen(results: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
+def _split_variant(variant: str) -> tuple[str, str]:
+    """:return: the configuration a collapse variant trains (the screen's name) and the weights it acts with"""
+    base = variant.removesuffix("-ema")
+    return CONFIGURATIONS[base], "moving average" if variant != base else "trained"
+
+
 def collapse_table(rows: pd.DataFrame) -> str:
     """
     :param rows: the rows of ``collapse_offline.csv``
-    :return: the Markdown table: a row per (weights, seed), the overall success at each evaluation step
+    :return: the Markdown table: a row per (configuration, seed, weights), the overall success at each evaluation step
     """
     steps = sorted(rows["gradient_steps"].unique())
     table = []
-    for (variant, seed), runs in rows.groupby(["variant", "seed"], sort=False):
+    for (variant, seed), runs in rows.groupby(["variant", "seed"]):
+        configuration, weights = _split_variant(variant)
         success = runs.set_index("gradient_steps")["overall"]
-        row = {"weights": "moving average" if variant.endswith("-ema") else "trained", "seed": seed}
+        row = {"configuration": configuration, "seed": seed, "weights": weights}
         row.update({f"{step // 1000}k": (f"{success[step]:.2f}" if step in success else "-") for step in steps})
         table.append(row)
-    table.sort(key=lambda row: (row["seed"], row["weights"] != "trained"))
+    order = list(CONFIGURATIONS.values())
+    table.sort(key=lambda row: (order.index(row["configuration"]), row["seed"], row["weights"] != "trained"))
     episodes = rows.groupby("gradient_steps")["eval_episodes"].max()
     note = ", ".join(f"{step // 1000}k: {count}" for step, count in episodes.items())
     return f"{markdown_table(table, list(table[0]))}\n\nEpisodes per task at each step: {note}."
@@ -153,25 +161,29 @@ def collapse_table(rows: pd.DataFrame) -> str:
 def plot_collapse(rows: pd.DataFrame, path: Path) -> None:
     """
     :param rows: the rows of ``collapse_offline.csv``
-    :param path: the PNG file: overall success against gradient steps, a line per seed and kind of weights
+    :param path: the PNG file: a panel per configuration, overall success against gradient steps, a line per seed
+        and kind of weights
     """
-    fig, ax = plt.subplots(figsize=(7, 4))
+    configurations = list(dict.fromkeys(_split_variant(variant)[0] for variant in rows["variant"]))
+    fig, axes = plt.subplots(1, len(configurations), figsize=(6 * len(configurations), 4), sharey=True, squeeze=False)
     for (variant, seed), runs in rows.groupby(["variant", "seed"]):
-        average = variant.endswith("-ema")
+        configuration, weights = _split_variant(variant)
+        ax = axes[0, configurations.index(configuration)]
         ax.plot(
             runs["gradient_steps"],
             runs["overall"],
             marker="o",
-            ls="--" if average else "-",
+            ls="--" if weights == "moving average" else "-",
             color=f"C{seed}",
-            label=f"seed {seed}, {'moving average' if average else 'trained weights'}",
+            label=f"seed {seed}, {weights} weights",
         )
-    ax.set_xlabel("gradient steps")
-    ax.set_ylabel("overall success")
-    ax.set_ylim(-0.05, 1.05)
-    ax.set_title("pointmaze-medium-navigate-v0, 5 bins, time-varying")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    for ax, configuration in zip(axes[0], configurations, strict=True):
+        ax.set_xlabel("gradient steps")
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_title(f"pointmaze-medium-navigate-v0, {configuration}", fontsize=10)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("overall success")
     fig.tight_layout()
     save_figure(fig, path)
 
