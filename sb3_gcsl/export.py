@@ -52,7 +52,8 @@ class GreedyActionModule(nn.Module):
         """
         n_keys = len(self.observation_keys)
         obs = dict(zip(self.observation_keys, inputs[:n_keys], strict=True))
-        horizons = inputs[n_keys] if self.policy.horizon_conditioned else None
+        # The remaining horizon, capped as predict caps it (max_command_horizon)
+        horizons = th.clamp(inputs[n_keys], max=self.policy.command_cap) if self.policy.horizon_conditioned else None
         actions = self.policy.head.mode(self.policy(obs, horizons))
         if self.is_box:
             actions = actions.to(self.low.dtype)

@@ -6,12 +6,13 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import onnxruntime as ort
 import pytest
 import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
-from sb3_gcsl import GCSL
+from sb3_gcsl import GCSL, export_onnx
 from tests.goal_envs import PointGoalEnv, small_gcsl_kwargs
 
 HORIZON_KWARGS = small_gcsl_kwargs(policy_kwargs=dict(horizon_conditioned=True))
@@ -155,3 +156,33 @@ def test_the_time_limit_is_read_in_one_place():
     root = Path(__file__).resolve().parents[1] / "sb3_gcsl"
     calls = {str(path.relative_to(root)): path.read_text().count("time_limit(") for path in root.rglob("*.py")}
     assert {path: count for path, count in calls.items() if count} == {"common/horizon.py": 1, "gcsl/gcsl.py": 1}
+
+
+def test_acting_commands_at_most_max_command_horizon(tmp_path):
+    """Episodes shorter than the time limit (offline data) teach no longer horizon: acting caps the command there."""
+    kwargs = small_gcsl_kwargs(policy_kwargs=dict(max_command_horizon=8))
+    model = GCSL("MultiInputPolicy", gym.make("PointGoal-v0"), **kwargs)
+    policy = model.policy
+    assert policy.max_horizon == 20 and policy.command_cap == 8
+    assert policy.remaining_horizons(np.array([0, 11, 12, 19, 30])).tolist() == [8, 8, 8, 1, 1]
+    model.save(tmp_path / "model")
+    loaded = GCSL.load(tmp_path / "model")
+    assert loaded.policy.max_command_horizon == 8
+    # The ONNX graph caps the remaining horizon it is given as predict does
+    export_onnx(model, tmp_path / "policy.onnx")
+    env = gym.make("PointGoal-v0")
+    observations = [env.reset(seed=seed)[0] for seed in range(30)]
+    batch = {key: np.stack([obs[key] for obs in observations]) for key in observations[0]}
+    session = ort.InferenceSession(str(tmp_path / "policy.onnx"), providers=["CPUExecutionProvider"])
+    at_start = np.full(len(observations), 20, dtype=np.float32)
+    capped = np.full(len(observations), 8, dtype=np.float32)
+    (uncapped_actions,) = session.run(["action"], {**batch, "remaining_horizon": at_start})
+    (capped_actions,) = session.run(["action"], {**batch, "remaining_horizon": capped})
+    np.testing.assert_array_equal(uncapped_actions, capped_actions)
+    np.testing.assert_array_equal(uncapped_actions, model.predict(batch, deterministic=True)[0])
+
+
+@pytest.mark.parametrize("value, error", [(0, ValueError), (2.5, TypeError)])
+def test_max_command_horizon_is_checked(value, error):
+    with pytest.raises(error, match="max_command_horizon"):
+        GCSL("MultiInputPolicy", gym.make("PointGoal-v0"), policy_kwargs=dict(max_command_horizon=value))

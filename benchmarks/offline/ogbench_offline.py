@@ -37,7 +37,9 @@ Variants (:data:`VARIANTS`):
 - ``wgcsl-5bins``: ``wgcsl`` over 5 bins;
 - ``time-varying-5bins-ema``: ``time-varying-5bins`` acting with the moving average of its weights
   (``ema_decay=0.999``); its trained weights are those of ``time-varying-5bins`` on the same seed and evaluation steps;
-- ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``.
+- ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``;
+- ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting
+  (``max_command_horizon=200``: the stitch datasets' episodes are 200 steps long, so no longer horizon is learnt).
 
 The cut from OGBench's budget: OGBench trains GCBC for 1M gradient steps at batch 1,024 (a [512, 512, 512] MLP, Adam
 3e-4); this script defaults to 50,000 steps at batch 256 (``--gradient-steps``, ``--batch-size``), what fits a 2-core
@@ -134,6 +136,10 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
     "time-varying-9bins-future": (GCSL, dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"))),
     "wgcsl-5bins": (WGCSL, dict(policy_kwargs=dict(n_bins=5))),
     "time-varying-5bins-ema": (GCSL, dict(policy_kwargs=dict(n_bins=5), ema_decay=0.999)),
+    "time-varying-9bins-future-h200": (
+        GCSL,
+        dict(policy_kwargs=dict(n_bins=9, max_command_horizon=200), replay_buffer_kwargs=dict(goal_sampling="future")),
+    ),
     "time-varying-9bins-future-ema": (
         GCSL,
         dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999),

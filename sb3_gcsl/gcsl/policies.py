@@ -16,7 +16,7 @@ from sb3_gcsl.common.action_heads import ACTION_HEADS, CategoricalHead, Gaussian
 from sb3_gcsl.common.discretization import ActionDiscretizer
 from sb3_gcsl.common.horizon import EpisodeStepCounter
 from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys, init_mlp
-from sb3_gcsl.common.validation import check_layer_sizes
+from sb3_gcsl.common.validation import check_int, check_layer_sizes
 
 HORIZON_ENCODINGS = ("scalar", "thermometer")
 
@@ -59,6 +59,9 @@ class GCSLPolicy(BasePolicy):
         authors' "reverse temperature" encoding, a 0/1 vector of length max_horizon whose entry i is 1[i >= h])
     :param max_horizon: episode length T (GCSL fills it from the env's time limit); required when
         ``horizon_conditioned=True``
+    :param max_command_horizon: largest remaining horizon commanded when acting (None: ``max_horizon``). Where the
+        training episodes are shorter than the env's time limit (OGBench's stitch datasets: 200-step episodes in
+        1,000-step evaluations), the policy learnt no longer horizon, so acting commands at most this many steps
     :param features_extractor_class: features extractor for the observation dict; ``None``: the paper's shared
         convolutional encoder (``GoalImageExtractor``) when the space has image keys (SB3's ``is_image_space``), else
         SB3's ``CombinedExtractor`` (every key flattened)
@@ -83,6 +86,7 @@ class GCSLPolicy(BasePolicy):
         max_joint_actions: int = 100,
         horizon_conditioned: bool | None = None,
         max_horizon: int | None = None,
+        max_command_horizon: int | None = None,
         horizon_encoding: str = "scalar",
         weight_init: str = "default",
         features_extractor_class: type[BaseFeaturesExtractor] | None = None,
@@ -113,6 +117,7 @@ class GCSLPolicy(BasePolicy):
                 f"horizon_conditioned=True needs max_horizon, the episode length, as an int >= 1 (got {max_horizon!r}). "
                 "Use an env with a TimeLimit or pass policy_kwargs=dict(max_horizon=...)."
             )
+        check_int("max_command_horizon", max_command_horizon, low=1, allow_none=True)
         if action_head not in ACTION_HEADS:
             raise ValueError(f"action_head must be one of {ACTION_HEADS}, got {action_head!r}.")
         if horizon_encoding not in HORIZON_ENCODINGS:
@@ -127,6 +132,7 @@ class GCSLPolicy(BasePolicy):
         self.max_joint_actions = max_joint_actions
         self.horizon_conditioned = horizon_conditioned
         self.max_horizon = max_horizon
+        self.max_command_horizon = max_command_horizon
         self.horizon_encoding = horizon_encoding
         self.weight_init = weight_init
         # The categorical head's discretizer (None for the Gaussian head): also maps demonstrations to bins
@@ -164,6 +170,7 @@ class GCSLPolicy(BasePolicy):
             max_joint_actions=self.max_joint_actions,
             horizon_conditioned=self.horizon_conditioned,
             max_horizon=self.max_horizon,
+            max_command_horizon=self.max_command_horizon,
             horizon_encoding=self.horizon_encoding,
             weight_init=self.weight_init,
             features_extractor_class=self.features_extractor_class,
@@ -256,13 +263,20 @@ class GCSLPolicy(BasePolicy):
     def remaining_horizons(self, steps_taken: np.ndarray) -> th.Tensor:
         """
         :param steps_taken: number of steps already taken in each env's episode
-        :return: remaining horizon max_horizon - steps_taken, at least 1, on the CPU (``forward`` moves it to the
-            features' device: the policy's ``device`` property walks every module, a cost at every env step)
+        :return: remaining horizon max_horizon - steps_taken, at least 1 and at most ``max_command_horizon``, on the
+            CPU (``forward`` moves it to the features' device: the policy's ``device`` property walks every module, a
+            cost at every env step)
         """
         horizon = self.max_horizon or 1
         # Once per env step: two ufuncs and from_numpy cost a fifth of np.clip and as_tensor on so few values
-        remaining = np.minimum(np.maximum(horizon - np.asarray(steps_taken, dtype=np.int64), 1), horizon)
+        remaining = np.minimum(np.maximum(horizon - np.asarray(steps_taken, dtype=np.int64), 1), self.command_cap)
         return th.from_numpy(remaining.astype(np.float32))
+
+    @property
+    def command_cap(self) -> int:
+        """:return: the largest remaining horizon that acting commands: ``max_command_horizon``, at most ``max_horizon``"""
+        horizon = self.max_horizon or 1
+        return horizon if self.max_command_horizon is None else min(horizon, self.max_command_horizon)
 
     def to_env_actions(self, actions: np.ndarray) -> np.ndarray:
         """
