@@ -296,6 +296,24 @@ SUITES: dict[str, Suite] = {
         )
         + tuple(
             (
+                "ogbench_offline",
+                "--datasets",
+                "pointmaze-medium-stitch-v0",
+                "--gradient-steps",
+                "25000",
+                "--eval-at",
+                "10000",
+                "--output",
+                "benchmarks/results/screen_offline.csv",
+                "--seeds",
+                seed,
+                "--variants",
+                "time-varying-9bins-future-h200",
+            )
+            for seed in ("0", "1")
+        )
+        + tuple(
+            (
                 "offline",
                 "--envs",
                 "FetchReach-v4",

@@ -45,6 +45,7 @@ CONFIGURATIONS: Mapping[str, str] = {
     "9bins": "9 bins",
     "time-varying-9bins-future": "9 bins, future goals",
     "screen_gcsl_9bins_future": "9 bins, future goals",
+    "time-varying-9bins-future-h200": "9 bins, future goals, at most 200 steps commanded",
     "time-invariant-5bins": "5 bins, time-invariant",
     "gaussian": "Gaussian head",
     "ogbench-gcbc": "OGBench's GCBC",
