@@ -294,7 +294,8 @@ SUITES: dict[str, Suite] = {
                 (("wgcsl-5bins",), ()),
             )
         )
-        + tuple(
+        # A diagnosis, one seed: do horizons longer than the data's 200-step episodes cause stitch's failures?
+        + (
             (
                 "ogbench_offline",
                 "--datasets",
@@ -306,11 +307,10 @@ SUITES: dict[str, Suite] = {
                 "--output",
                 "benchmarks/results/screen_offline.csv",
                 "--seeds",
-                seed,
+                "0",
                 "--variants",
                 "time-varying-9bins-future-h200",
-            )
-            for seed in ("0", "1")
+            ),
         )
         + tuple(
             (
