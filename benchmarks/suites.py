@@ -294,8 +294,7 @@ SUITES: dict[str, Suite] = {
                 (("wgcsl-5bins",), ()),
             )
         )
-        # A diagnosis, one seed: do horizons longer than the data's 200-step episodes cause stitch's failures?
-        + (
+        + tuple(
             (
                 "ogbench_offline",
                 "--datasets",
@@ -307,10 +306,12 @@ SUITES: dict[str, Suite] = {
                 "--output",
                 "benchmarks/results/screen_offline.csv",
                 "--seeds",
-                "0",
+                seed,
                 "--variants",
                 "time-varying-9bins-future-h200",
-            ),
+            )
+            # A diagnosis, one seed: do horizons longer than the data's 200-step episodes cause stitch's failures?
+            for seed in ("0",)
         )
         + tuple(
             (
