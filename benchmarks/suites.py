@@ -43,6 +43,7 @@ SCREEN_ONLINE = (
     "screen_gcsl_5bins_future",
     "screen_gcsl_9bins",
     "screen_gcsl_9bins_future",
+    "screen_gcsl_ema",
 )
 
 

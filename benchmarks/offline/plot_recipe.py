@@ -47,6 +47,7 @@ CONFIGURATIONS: Mapping[str, str] = {
     "screen_gcsl_9bins_future": "9 bins, future goals",
     "time-varying-9bins-future-h200": "9 bins, future goals, at most 200 steps commanded",
     "time-invariant-5bins": "5 bins, time-invariant",
+    "screen_gcsl_ema": "moving average",
     "gaussian": "Gaussian head",
     "ogbench-gcbc": "OGBench's GCBC",
     "screen_wgcsl": "WGCSL weights",

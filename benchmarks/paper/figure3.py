@@ -163,6 +163,8 @@ METHODS = {
             (("policy_kwargs", "dict(n_bins=5)"), ("replay_buffer_kwargs", "dict(goal_sampling='future')")),
         ),
         Method("screen_gcsl_9bins", "gcsl", "9 bins", "gcsl", (("policy_kwargs", "dict(n_bins=9)"),)),
+        # The defaults acting with the moving average of their weights (trained as screen_gcsl's)
+        Method("screen_gcsl_ema", "gcsl", "moving average", "gcsl", (("policy_kwargs", "dict()"), ("ema_decay", "0.999"))),
         Method(
             "screen_gcsl_9bins_future",
             "gcsl",
