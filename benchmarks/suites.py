@@ -371,7 +371,8 @@ SUITES: dict[str, Suite] = {
     "offline-collapse": Suite(
         "Why offline success falls between checkpoints: the 5-bin time-varying policy, and 9 bins with state-then-future "
         "goals, on pointmaze-medium-navigate-v0, evaluated every 5,000 of 25,000 gradient steps, with the trained "
-        "weights and with their moving average (ema_decay=0.999; the same training), 2 seeds",
+        "weights and with their moving average (ema_decay=0.999; the same training), and (5 bins) with sampled "
+        "actions, 2 seeds",
         runs=tuple(
             (
                 "ogbench_offline",
@@ -395,7 +396,7 @@ SUITES: dict[str, Suite] = {
             )
             for seed in ("0", "1")
             for variants in (
-                ("time-varying-5bins", "time-varying-5bins-ema"),
+                ("time-varying-5bins", "time-varying-5bins-ema", "time-varying-5bins-sampled"),
                 ("time-varying-9bins-future", "time-varying-9bins-future-ema"),
             )
         ),

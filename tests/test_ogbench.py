@@ -409,3 +409,15 @@ def test_evaluate_ogbench_follows_the_protocol():
         evaluate_ogbench(policy, "pointmaze-medium-v0", episodes_per_task=0)
     with pytest.raises(ValueError, match="task_ids"):
         evaluate_ogbench(policy, "pointmaze-medium-v0", task_ids=[6])
+
+
+def test_evaluate_ogbench_can_sample_actions():
+    seen = []
+
+    class Recorder:
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            seen.append(deterministic)
+            return np.zeros(2, np.float32), None
+
+    evaluate_ogbench(Recorder(), "pointmaze-medium-v0", episodes_per_task=1, task_ids=[1], deterministic=False)
+    assert seen and not any(seen)

@@ -38,6 +38,8 @@ Variants (:data:`VARIANTS`):
 - ``time-varying-5bins-ema``: ``time-varying-5bins`` acting with the moving average of its weights
   (``ema_decay=0.999``); its trained weights are those of ``time-varying-5bins`` on the same seed and evaluation steps;
 - ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``;
+- ``time-varying-5bins-sampled``: ``time-varying-5bins`` (the same training) evaluated with actions sampled from the
+  policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
 - ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting
   (``max_command_horizon=200``: the stitch datasets' episodes are 200 steps long, so no longer horizon is learnt).
 
@@ -140,11 +142,14 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
         GCSL,
         dict(policy_kwargs=dict(n_bins=9, max_command_horizon=200), replay_buffer_kwargs=dict(goal_sampling="future")),
     ),
+    "time-varying-5bins-sampled": (GCSL, dict(policy_kwargs=dict(n_bins=5))),
     "time-varying-9bins-future-ema": (
         GCSL,
         dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999),
     ),
 }
+# The variants evaluated with actions sampled from the policy (the others with its most likely ones, as OGBench)
+SAMPLED_EVALUATION = frozenset({"time-varying-5bins-sampled"})
 # The methods of OGBench's benchmark table, in its order
 PUBLISHED_METHODS = ("GCBC", "GCIVL", "GCIQL", "QRL", "CRL", "HIQL")
 # OGBench's published success rates (%) per dataset and method, as (mean, standard deviation over seeds), from
@@ -466,7 +471,13 @@ def train_and_evaluate(run: Run, args: argparse.Namespace) -> list[dict[str, Any
             write_json({"train_seconds": train_seconds}, path.with_suffix(".json"))
         n_episodes = args.eval_episodes if target == targets[-1] else args.curve_episodes
         start = time.perf_counter()
-        result = evaluate_ogbench(model, run.dataset.name, episodes_per_task=n_episodes, seed=EVAL_SEED_OFFSET + run.seed)
+        result = evaluate_ogbench(
+            model,
+            run.dataset.name,
+            episodes_per_task=n_episodes,
+            seed=EVAL_SEED_OFFSET + run.seed,
+            deterministic=run.variant not in SAMPLED_EVALUATION,
+        )
         row = dict(zip(ROW_KEY, run.key(target), strict=True))
         row.update({name: round(value, 4) for name, value in result.items()})
         row.update(

@@ -5,9 +5,9 @@ The tables and figures of ``docs/recipe.md``, from the CSVs of the ``recipe-scre
   configuration's success at the end of each short-suite task, mean ± std over seeds, between
   ``<!-- recipe-screen:begin -->`` and ``<!-- recipe-screen:end -->``, and ``docs/figures/recipe_screen.png``
   (every seed's final success per task);
-- the collapse diagnosis (``collapse_offline.csv``): success at every evaluation of each seed, with the trained
-  weights and with their moving average, between ``<!-- recipe-collapse:begin -->`` and ``<!-- recipe-collapse:end -->``,
-  and ``docs/figures/recipe_collapse.png``::
+- the collapse diagnosis (``collapse_offline.csv``): success at every evaluation of each seed, greedy with the trained
+  weights, greedy with their moving average, and with sampled actions, between ``<!-- recipe-collapse:begin -->``
+  and ``<!-- recipe-collapse:end -->``, and ``docs/figures/recipe_collapse.png``::
 
     python -m benchmarks plot_recipe
 """
@@ -134,27 +134,35 @@ def plot_screen(results: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
+# How a collapse variant acts, by its suffix (none: greedy with the trained weights)
+ACTING = {"-ema": "moving average", "-sampled": "sampled actions"}
+
+
 def _split_variant(variant: str) -> tuple[str, str]:
-    """:return: the configuration a collapse variant trains (the screen's name) and the weights it acts with"""
-    base = variant.removesuffix("-ema")
-    return CONFIGURATIONS[base], "moving average" if variant != base else "trained"
+    """:return: the configuration a collapse variant trains (the screen's name) and how it acts"""
+    for suffix, acting in ACTING.items():
+        if variant.endswith(suffix):
+            return CONFIGURATIONS[variant.removesuffix(suffix)], acting
+    return CONFIGURATIONS[variant], "trained weights"
 
 
 def collapse_table(rows: pd.DataFrame) -> str:
     """
     :param rows: the rows of ``collapse_offline.csv``
-    :return: the Markdown table: a row per (configuration, seed, weights), the overall success at each evaluation step
+    :return: the Markdown table: a row per (configuration, seed, way of acting), the overall success at each
+        evaluation step
     """
     steps = sorted(rows["gradient_steps"].unique())
     table = []
     for (variant, seed), runs in rows.groupby(["variant", "seed"]):
-        configuration, weights = _split_variant(variant)
+        configuration, acting = _split_variant(variant)
         success = runs.set_index("gradient_steps")["overall"]
-        row = {"configuration": configuration, "seed": seed, "weights": weights}
+        row = {"configuration": configuration, "seed": seed, "acting": acting}
         row.update({f"{step // 1000}k": (f"{success[step]:.2f}" if step in success else "-") for step in steps})
         table.append(row)
     order = list(CONFIGURATIONS.values())
-    table.sort(key=lambda row: (order.index(row["configuration"]), row["seed"], row["weights"] != "trained"))
+    ways = ["trained weights", *ACTING.values()]
+    table.sort(key=lambda row: (order.index(row["configuration"]), row["seed"], ways.index(row["acting"])))
     episodes = rows.groupby("gradient_steps")["eval_episodes"].max()
     note = ", ".join(f"{step // 1000}k: {count}" for step, count in episodes.items())
     return f"{markdown_table(table, list(table[0]))}\n\nEpisodes per task at each step: {note}."
@@ -164,20 +172,20 @@ def plot_collapse(rows: pd.DataFrame, path: Path) -> None:
     """
     :param rows: the rows of ``collapse_offline.csv``
     :param path: the PNG file: a panel per configuration, overall success against gradient steps, a line per seed
-        and kind of weights
+        and way of acting (the trained weights, their moving average, sampled actions)
     """
     configurations = list(dict.fromkeys(_split_variant(variant)[0] for variant in rows["variant"]))
     fig, axes = plt.subplots(1, len(configurations), figsize=(6 * len(configurations), 4), sharey=True, squeeze=False)
     for (variant, seed), runs in rows.groupby(["variant", "seed"]):
-        configuration, weights = _split_variant(variant)
+        configuration, acting = _split_variant(variant)
         ax = axes[0, configurations.index(configuration)]
         ax.plot(
             runs["gradient_steps"],
             runs["overall"],
             marker="o",
-            ls="--" if weights == "moving average" else "-",
+            ls={"trained weights": "-", "moving average": "--"}.get(acting, ":"),
             color=f"C{seed}",
-            label=f"seed {seed}, {weights} weights",
+            label=f"seed {seed}, {acting}",
         )
     for ax, configuration in zip(axes[0], configurations, strict=True):
         ax.set_xlabel("gradient steps")

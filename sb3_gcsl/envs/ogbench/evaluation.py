@@ -10,20 +10,21 @@ from sb3_gcsl.envs.ogbench.env import OGBenchGoalEnv, make_ogbench_env
 from sb3_gcsl.envs.ogbench.ids import seeded_global_numpy
 
 
-def _run_episode(model: Any, env: OGBenchGoalEnv, obs: dict[str, np.ndarray]) -> bool:
+def _run_episode(model: Any, env: OGBenchGoalEnv, obs: dict[str, np.ndarray], deterministic: bool) -> bool:
     """
-    One greedy episode from ``obs``, as OGBench's ``evaluate``: ``predict`` gets the recurrent ``state`` back and
+    One episode from ``obs``, as OGBench's ``evaluate``: ``predict`` gets the recurrent ``state`` back and
     ``episode_start`` True on the first step (a horizon-conditioned GCSL policy counts its steps there).
 
     :param model: anything with SB3's ``predict``
     :param env: the env, just reset
     :param obs: the first observation
+    :param deterministic: greedy actions (OGBench's), else actions sampled from the policy
     :return: ``info["success"]`` of the last step
     """
     clip = isinstance(env.action_space, spaces.Box)
     state, episode_start, done, info = None, np.ones(1, dtype=bool), False, {}
     while not done:
-        action, state = model.predict(obs, state=state, episode_start=episode_start, deterministic=True)
+        action, state = model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
         if clip:
             action = np.clip(action, -1, 1)  # as OGBench's evaluate
         obs, _, terminated, truncated, info = env.step(action)
@@ -38,6 +39,7 @@ def evaluate_ogbench(
     episodes_per_task: int = 50,
     task_ids: Sequence[int] | None = None,
     seed: int | None = 0,
+    deterministic: bool = True,
 ) -> dict[str, float]:
     """
     OGBench's evaluation protocol (its ``impls/main.py`` and ``utils/evaluation.py``): for each evaluation task k,
@@ -55,6 +57,7 @@ def evaluate_ogbench(
     :param episodes_per_task: episodes per task (OGBench: 50)
     :param task_ids: the tasks to evaluate (None: all of them, 1 to 5)
     :param seed: seed of the env and of NumPy's global RNG (None: neither is seeded)
+    :param deterministic: greedy actions, as OGBench; ``False`` samples them from the policy (torch's RNG)
     :return: the success rate of each task (``"task1"``, ...) and their mean (``"overall"``)
     """
     if not isinstance(episodes_per_task, (int, np.integer)) or episodes_per_task < 1:
@@ -74,7 +77,7 @@ def evaluate_ogbench(
                 for _ in range(episodes_per_task):
                     obs, _ = env.reset(seed=reset_seed, options=dict(task_id=int(task_id)))
                     reset_seed = None
-                    successes.append(_run_episode(model, env, obs))
+                    successes.append(_run_episode(model, env, obs, deterministic))
                 results[f"task{task_id}"] = float(np.mean(successes))
     finally:
         env.close()
