@@ -6,6 +6,7 @@ command can be given again after an interruption; ``--rerun`` in a module's own 
 ``--output`` runs rows again.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 Command = tuple[str, ...]
@@ -45,6 +46,102 @@ SCREEN_ONLINE = (
     "screen_gcsl_9bins_future",
     "screen_gcsl_ema",
 )
+
+
+def _screen_offline(datasets: Sequence[str], seed: str, variants: Sequence[str], extra: Sequence[str] = ()) -> Command:
+    """:return: the recipe screen's OGBench command: 25,000 gradient steps, evaluated at 10,000 and at the end"""
+    return (
+        "ogbench_offline",
+        "--datasets",
+        *datasets,
+        "--gradient-steps",
+        "25000",
+        "--eval-at",
+        "10000",
+        "--output",
+        "benchmarks/results/screen_offline.csv",
+        "--seeds",
+        seed,
+        "--variants",
+        *variants,
+        *extra,
+    )
+
+
+def _screen_runs() -> tuple[Command, ...]:
+    """:return: the recipe screen's runs: OGBench and FetchReach-v4 offline, then the online tasks, 2 seeds each"""
+    offline_variants = (
+        "time-varying",
+        "time-varying-5bins-future",
+        "time-varying-9bins",
+        "time-varying-9bins-future",
+        "time-invariant-5bins",
+        "time-varying-5bins",
+    )
+    runs = [
+        _screen_offline(("pointmaze-medium-navigate-v0", "pointmaze-medium-stitch-v0"), seed, variants, batch)
+        for seed in ("0", "1")
+        for variants, batch in (
+            (offline_variants, ()),
+            (("ogbench-gcbc",), ("--batch-size", "1024")),
+            (("wgcsl-5bins",), ()),
+        )
+    ]
+    # A diagnosis, one seed: do horizons longer than the data's 200-step episodes cause stitch's failures?
+    runs.append(_screen_offline(("pointmaze-medium-stitch-v0",), "0", ("time-varying-9bins-future-h200",)))
+    runs += [
+        (
+            "offline",
+            "--envs",
+            "FetchReach-v4",
+            "--kinds",
+            "expert",
+            "--episodes",
+            "200",
+            "--gradient-steps",
+            "20000",
+            "--eval-freq",
+            "5000",
+            "--seeds",
+            seed,
+            "--no-online",
+            "--variant",
+            variant,
+            "--output",
+            "benchmarks/results/screen_offline_fetchreach.csv",
+        )
+        for seed in ("0", "1")
+        for variant in ("zoo", "5bins", "gaussian", "9bins")
+    ]
+    runs += [
+        (
+            "figure3",
+            "--seeds",
+            "1",
+            "--first-seed",
+            seed,
+            "--timesteps",
+            timesteps,
+            "--eval-freq",
+            eval_freq,
+            "--algos",
+            *SCREEN_ONLINE,
+            "--envs",
+            *envs,
+            "--jobs",
+            "1",
+            "--log-folder",
+            "logs/screen",
+            "--output",
+            "benchmarks/results/screen_online.csv",
+        )
+        for seed in ("0", "1")
+        for timesteps, eval_freq, envs in (
+            ("50000", "10000", ("PointMaze_UMaze-v3", "GoalPusher-v0")),
+            ("20000", "5000", ("FetchReach-v4",)),
+        )
+    ]
+    return tuple(runs)
 
 
 def checkpoints(run_folder: str, *steps: int, state: str = "run_state/") -> tuple[str, ...]:
@@ -260,112 +357,7 @@ SUITES: dict[str, Suite] = {
         "Which configuration should be the default: candidates on the short suite (offline: OGBench at 25,000 gradient "
         "steps, FetchReach-v4 from 200 scripted-controller episodes at 20,000; "
         "online: PointMaze_UMaze-v3 and GoalPusher-v0 at 5e4, FetchReach-v4 at 2e4), 2 seeds",
-        runs=tuple(
-            (
-                "ogbench_offline",
-                "--datasets",
-                "pointmaze-medium-navigate-v0",
-                "pointmaze-medium-stitch-v0",
-                "--gradient-steps",
-                "25000",
-                "--eval-at",
-                "10000",
-                "--output",
-                "benchmarks/results/screen_offline.csv",
-                "--seeds",
-                seed,
-                "--variants",
-                *variants,
-                *batch,
-            )
-            for seed in ("0", "1")
-            for variants, batch in (
-                (
-                    (
-                        "time-varying",
-                        "time-varying-5bins-future",
-                        "time-varying-9bins",
-                        "time-varying-9bins-future",
-                        "time-invariant-5bins",
-                        "time-varying-5bins",
-                    ),
-                    (),
-                ),
-                (("ogbench-gcbc",), ("--batch-size", "1024")),
-                (("wgcsl-5bins",), ()),
-            )
-        )
-        + tuple(
-            (
-                "ogbench_offline",
-                "--datasets",
-                "pointmaze-medium-stitch-v0",
-                "--gradient-steps",
-                "25000",
-                "--eval-at",
-                "10000",
-                "--output",
-                "benchmarks/results/screen_offline.csv",
-                "--seeds",
-                seed,
-                "--variants",
-                "time-varying-9bins-future-h200",
-            )
-            # A diagnosis, one seed: do horizons longer than the data's 200-step episodes cause stitch's failures?
-            for seed in ("0",)
-        )
-        + tuple(
-            (
-                "offline",
-                "--envs",
-                "FetchReach-v4",
-                "--kinds",
-                "expert",
-                "--episodes",
-                "200",
-                "--gradient-steps",
-                "20000",
-                "--eval-freq",
-                "5000",
-                "--seeds",
-                seed,
-                "--no-online",
-                "--variant",
-                variant,
-                "--output",
-                "benchmarks/results/screen_offline_fetchreach.csv",
-            )
-            for seed in ("0", "1")
-            for variant in ("zoo", "5bins", "gaussian", "9bins")
-        )
-        + tuple(
-            (
-                "figure3",
-                "--seeds",
-                "1",
-                "--first-seed",
-                seed,
-                "--timesteps",
-                timesteps,
-                "--eval-freq",
-                eval_freq,
-                "--algos",
-                *SCREEN_ONLINE,
-                "--envs",
-                *envs,
-                "--jobs",
-                "1",
-                "--log-folder",
-                "logs/screen",
-                "--output",
-                "benchmarks/results/screen_online.csv",
-            )
-            for seed in ("0", "1")
-            for timesteps, eval_freq, envs in (
-                ("50000", "10000", ("PointMaze_UMaze-v3", "GoalPusher-v0")),
-                ("20000", "5000", ("FetchReach-v4",)),
-            )
-        ),
+        runs=_screen_runs(),
         tables=(("plot_recipe",),),
     ),
     "offline-collapse": Suite(
