@@ -71,7 +71,10 @@ def test_images_training_snippet_fits_a_cpu_in_about_a_minute():
 
 
 # What a zoo file's comment may not say: results belong in the results CSVs and the docs' generated tables
-MEASUREMENT = re.compile(r"\+-|±|[Mm]easured|CPU s(?:econds)?\b|success(?: rate)?:? (?:of )?[01]\.\d|\b[01]\.\d+ success")
+MEASUREMENT = re.compile(
+    r"\+-|±|[Mm]easured|CPU s(?:econds)?\b|success(?: rate)?:? (?:of )?[01]\.\d|\b[01]\.\d+ success"
+    r"|has the runs at|solves? it in|saturates|sweep over"
+)
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "zoo_hyperparams").glob("*.yml")), ids=lambda path: path.name)

@@ -30,8 +30,8 @@ GoalPusher-v0:
 GoalLunarLanderContinuous-v0:
   <<: *td3-paper-her
 
-# Fetch observations (positions and velocities in different units) need normalizing for TD3, as in rl-zoo3's own
-# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); without it its actor saturates (docs/RESULTS.md).
+# Fetch observations (positions and velocities in different units) are normalized for TD3, as in rl-zoo3's own
+# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); docs/RESULTS.md says why.
 FetchReach-v4: &td3-paper-her-fetch
   <<: *td3-paper-her
   n_timesteps: !!float 2e4

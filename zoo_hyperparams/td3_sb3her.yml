@@ -28,15 +28,15 @@ GoalPusher-v0:
 GoalLunarLanderContinuous-v0:
   <<: *td3-sb3-her
 
-# Fetch observations (positions and velocities in different units) need normalizing for TD3, as in rl-zoo3's own
-# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); without it its actor saturates (docs/RESULTS.md).
+# Fetch observations (positions and velocities in different units) are normalized for TD3, as in rl-zoo3's own
+# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); docs/RESULTS.md says why.
 FetchReach-v4: &td3-sb3-her-fetch
   <<: *td3-sb3-her
   n_timesteps: !!float 2e4
   gamma: 0.95
   normalize: "dict(norm_obs=True, norm_reward=False)"
 
-# rl-zoo3's budget for its FetchPush entries (docs/robotics.md has the runs at 2e5).
+# rl-zoo3's budget for its FetchPush entries (results: docs/robotics.md).
 FetchPush-v4:
   <<: *td3-sb3-her-fetch
   n_timesteps: !!float 1e6

@@ -3,8 +3,8 @@
 # success radius and 0 elsewhere: sb3_gcsl.envs.wrappers.IndicatorReward reads it from info["is_success"] (the envs'
 # own step reward is 0/-1; see docs/RESULTS.md, "TRPO's reward"). rl_zoo3's Monitor sits inside env_wrapper, so
 # monitor.csv and the zoo's evaluations keep the env's 0/-1 rewards; success rates are the same either way.
-# Policy and value function use GCSL's [400, 300] MLP; same budgets as gcsl.yml. The batch size n_steps = 1024 comes
-# from a sweep over {1024, 2048, 4096} on GoalFourRooms-v0 with this reward (docs/zoo.md).
+# Policy and value function use GCSL's [400, 300] MLP; same budgets as gcsl.yml. The batch size n_steps is the one
+# docs/zoo.md's TRPO batch size sweep chose.
 
 GoalFourRooms-v0: &trpo-eps-ball
   n_timesteps: !!float 2e5
