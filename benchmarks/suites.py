@@ -344,7 +344,57 @@ SUITES: dict[str, Suite] = {
     ),
     "ogbench": Suite(
         "Offline GCSL variants on OGBench's datasets (regenerated), 50,000 gradient steps, 3 seeds (docs/ogbench.md)",
-        runs=(("ogbench_offline", "--seeds", "0", "1", "2", "--jobs", "2"),),
+        runs=(
+            ("ogbench_offline", "--seeds", "0", "1", "2", "--jobs", "2"),
+            # The offline defaults (GCSL.from_demonstrations's), with evaluations every 10,000 steps after 20,000
+            *(
+                (
+                    "ogbench_offline",
+                    "--datasets",
+                    dataset,
+                    "--seeds",
+                    seed,
+                    "--variants",
+                    "time-varying-9bins-future-ema",
+                    "--eval-at",
+                    "10000",
+                    "20000",
+                    "25000",
+                    "30000",
+                    "40000",
+                )
+                for seed in ("0", "1", "2")
+                for dataset in (
+                    "pointmaze-medium-navigate-v0",
+                    "pointmaze-large-navigate-v0",
+                    "pointmaze-medium-stitch-v0",
+                    "cube-single-play-v0",
+                )
+            ),
+            # docs/ogbench.md's snippet: its 100 episodes and 5,000 steps, the offline and the online defaults
+            (
+                "ogbench_offline",
+                "--datasets",
+                "pointmaze-medium-navigate-v0",
+                "--variants",
+                "time-varying-9bins-future-ema",
+                "time-varying",
+                "--dataset-episodes",
+                "100",
+                "--gradient-steps",
+                "5000",
+                "--eval-at",
+                "2500",
+                "--eval-episodes",
+                "10",
+                "--seeds",
+                "0",
+                "1",
+                "2",
+                "--output",
+                "benchmarks/results/ogbench_snippet.csv",
+            ),
+        ),
         tables=(("plot_ogbench",),),
     ),
     "robotics": Suite(

@@ -58,6 +58,9 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "9bins": dict(policy_kwargs=dict(n_bins=9)),
     "gaussian": dict(policy_kwargs=dict(action_head="gaussian")),
 }
+# --variant offline-defaults: GCSL.from_demonstrations with no other argument (the library's offline path and
+# defaults, not the zoo entry's settings); offline only
+OFFLINE_DEFAULTS = "offline-defaults"
 DATA_SEED_OFFSET = 4000
 
 
@@ -101,7 +104,7 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
     register_envs(env_id)
     env = make_goal_env(env_id)
     kwargs = zoo_model_kwargs("gcsl", env_id, args.gradient_steps)
-    changes = VARIANTS[args.variant]
+    changes = VARIANTS.get(args.variant, {})
     kwargs = {**kwargs, **changes, "policy_kwargs": {**kwargs.get("policy_kwargs", {}), **changes.get("policy_kwargs", {})}}
     callback = Checkpoints()
     if data == "online":
@@ -117,8 +120,11 @@ def run(env_id: str, data: str, n_episodes: int, seed: int, args: argparse.Names
         noise = args.noise if data == "noisy-expert" else 0.0
         episodes = rollout_episodes(env, policy, n_episodes, noise=noise, seed=DATA_SEED_OFFSET + seed)
         offline_env = OfflineEnv(env.observation_space, env.action_space, env.spec.max_episode_steps)
-        model = GCSL("MultiInputPolicy", offline_env, seed=seed, device="cpu", **kwargs)
-        model.add_demonstrations(episodes)
+        if args.variant == OFFLINE_DEFAULTS:
+            model = GCSL.from_demonstrations("MultiInputPolicy", offline_env, episodes, seed=seed, device="cpu")
+        else:
+            model = GCSL("MultiInputPolicy", offline_env, seed=seed, device="cpu", **kwargs)
+            model.add_demonstrations(episodes)
         model.train_offline(args.gradient_steps, callback=callback, log_interval=0)
     if args.gradient_steps % args.eval_freq:
         evaluate(model, args.gradient_steps)
@@ -137,9 +143,12 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0, 1, 2])
     parser.add_argument("--no-online", action="store_true", help="skip the online baseline")
     parser.add_argument("--jobs", type=positive_int, default=1, help="runs at a time (one process and thread each)")
-    parser.add_argument("--variant", default="zoo", choices=list(VARIANTS), help="the model's settings (VARIANTS)")
+    variants = [*VARIANTS, OFFLINE_DEFAULTS]
+    parser.add_argument("--variant", default="zoo", choices=variants, help="the model's settings")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "offline.csv")
     args = parser.parse_args()
+    if args.variant == OFFLINE_DEFAULTS and not args.no_online:
+        parser.error(f"--variant {OFFLINE_DEFAULTS} builds offline models only: add --no-online")
 
     planned = [
         (env_id, kind, n_episodes, seed)

@@ -19,7 +19,7 @@ Variants (:data:`VARIANTS`):
 - ``gaussian-512``: a Gaussian over continuous actions (``action_head="gaussian"``), time-invariant, [512, 512, 512]
   MLP, Adam 3e-4: OGBench's GCBC's sizes, with GCSL's ReLU, learned std, PyTorch's init and uniform (t, t + h) pairs
   (``ogbench-gcbc`` below is the exact one);
-- ``time-varying``: GCSL's default, the horizon-conditioned pi(a | s, g, h) with ``max_horizon`` = the env's time
+- ``time-varying``: GCSL's (online) defaults, the horizon-conditioned pi(a | s, g, h) with ``max_horizon`` = the env's time
   limit (1,000 steps for the point mazes, 200 for ``cube-single``, whose dataset episodes are 1,000 steps long:
   relabeled horizons there exceed what evaluation commands), 3 bins;
 - ``time-varying-5bins``: the same over 5 bins;
@@ -37,7 +37,8 @@ Variants (:data:`VARIANTS`):
 - ``wgcsl-5bins``: ``wgcsl`` over 5 bins;
 - ``time-varying-5bins-ema``: ``time-varying-5bins`` acting with the moving average of its weights
   (``ema_decay=0.999``); its trained weights are those of ``time-varying-5bins`` on the same seed and evaluation steps;
-- ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``;
+- ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``: the offline defaults
+  (``GCSL.from_demonstrations``'s arguments, ``sb3_gcsl.common.offline.OFFLINE_DEFAULTS``);
 - ``time-varying-5bins-sampled``: ``time-varying-5bins`` (the same training) evaluated with actions sampled from the
   policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
 - ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting

@@ -1,18 +1,149 @@
 """
-GCSL's supervised update on a fixed buffer (``GCSL.train_offline``): gradient steps with no env interaction, the
-``train/*`` values averaged over each log interval, callbacks called per gradient step, an optional progress bar.
+Training from a fixed dataset: the offline defaults (``OFFLINE_DEFAULTS``), ``GCSL.from_demonstrations`` (a model
+built with them, its replay buffer holding the data), ``add_demonstrations`` and ``train_offline`` (gradient steps
+with no env interaction, the ``train/*`` values averaged over each log interval, callbacks called per gradient step,
+an optional progress bar).
 """
 
 import time
 import warnings
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, TypeVar
 
+from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.callbacks import CallbackList, ProgressBarCallback
-from stable_baselines3.common.type_aliases import MaybeCallback
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
 from stable_baselines3.common.utils import configure_logger
+from stable_baselines3.common.vec_env import VecEnv
+
+from sb3_gcsl.common.datasets import count_transitions, prepare_episodes
+from sb3_gcsl.common.horizon import time_limit
+from sb3_gcsl.common.validation import check_int
 
 if TYPE_CHECKING:
     from sb3_gcsl.gcsl.gcsl import GCSL
+
+SelfOffline = TypeVar("SelfOffline", bound="OfflineTraining")
+
+# What GCSL.from_demonstrations sets where its caller does not: the configuration that reached the most goals when
+# trained offline on OGBench's datasets and on FetchReach-v4 demonstrations (docs/recipe.md; the online defaults are
+# GCSL's own). A categorical head over 9 bins per Box action dimension, goals drawn as "a state, then a goal from its
+# own future" (OGBench's rule), and acting with the moving average of the trained weights.
+OFFLINE_DEFAULTS: dict[str, Any] = dict(
+    policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999
+)
+
+
+def with_offline_defaults(kwargs: dict[str, Any]) -> dict[str, Any]:
+    """
+    :param kwargs: keyword arguments of ``GCSL``
+    :return: a copy with ``OFFLINE_DEFAULTS`` filled in where ``kwargs`` leaves them unset (``n_bins`` only for the
+        categorical head)
+    """
+    merged = {**kwargs, "ema_decay": kwargs.get("ema_decay", OFFLINE_DEFAULTS["ema_decay"])}
+    for key in ("policy_kwargs", "replay_buffer_kwargs"):
+        merged[key] = {**OFFLINE_DEFAULTS[key], **(kwargs.get(key) or {})}
+    if merged["policy_kwargs"].get("action_head", "categorical") != "categorical":
+        del merged["policy_kwargs"]["n_bins"]
+    return merged
+
+
+def _smallest_buffer(env: Any) -> int:
+    """:return: the transitions of one episode of each of ``env``'s envs (the smallest buffer GCSL accepts), or 1"""
+    if isinstance(env, VecEnv):
+        return (time_limit(env) or 1) * env.num_envs
+    spec = getattr(env, "spec", None)
+    return getattr(spec, "max_episode_steps", None) or 1
+
+
+class OfflineTraining:
+    """GCSL's methods for data it did not collect (see the module docstring)."""
+
+    @classmethod
+    def from_demonstrations(cls: type[SelfOffline], policy: Any, env: GymEnv | str, source: Any, **kwargs: Any) -> SelfOffline:
+        """
+        The offline path: ``cls(policy, env, **kwargs)`` with the offline defaults (``OFFLINE_DEFAULTS``: 9 bins,
+        goals from each state's own future, acting with the moving average of the weights) wherever ``kwargs`` leaves
+        them unset, a replay buffer of the data's size (at least one episode per env) unless ``buffer_size`` is given,
+        and ``source`` added to it (``add_demonstrations``). Train it with ``train_offline``.
+
+        :param policy: the policy (``"MultiInputPolicy"``)
+        :param env: the env the data was recorded on (its spaces, time limit and goals)
+        :param source: what ``add_demonstrations`` takes (episodes, a Minari dataset or its id)
+        :param kwargs: other keyword arguments of the algorithm; they take precedence over the offline defaults
+        :return: the model, its replay buffer holding the data
+        """
+        episodes, transitions = count_transitions(source)
+        env = maybe_make_env(env, kwargs.get("verbose", 0))
+        kwargs = {"buffer_size": max(transitions, _smallest_buffer(env)), **with_offline_defaults(kwargs)}
+        model = cls(policy, env, **kwargs)  # type: ignore[call-arg]
+        with warnings.catch_warnings():  # the bins are the measured choice: their mapping error is no news here
+            warnings.filterwarnings("ignore", message="add_demonstrations mapped")
+            model.add_demonstrations(episodes)  # type: ignore[attr-defined]
+        return model
+
+    def add_demonstrations(self: "GCSL", source: Any) -> int:
+        """
+        Put whole episodes (demonstrations, offline data) into the replay buffer as finished trajectories, so that
+        relabeling uses them at once (paper Section 5.4: GCSL "simply adds the expert data to the initial dataset").
+        Every episode is checked first (observation keys and shapes, T + 1 observations for T actions, finite values,
+        actions inside the action space): on an error nothing is added. Continuous actions are mapped to the nearest
+        of the policy's bins, and the mapping error is reported in one warning. See ``docs/demonstrations.md``.
+
+        :param source: a ``minari.MinariDataset`` with the model's spaces, the id of a local Minari dataset, or an
+            iterable of episodes laid out as Minari's ``EpisodeData`` (objects or dicts with ``observations``, a dict of
+            arrays with T + 1 rows, the initial observation first, and ``actions``, T rows in the env's action space)
+        :return: the number of transitions added
+        """
+        episodes, mapping = prepare_episodes(source, self.policy)
+        self.replay_buffer.add_episodes(episodes)
+        if mapping is not None:
+            mapping.warn_if_inexact(self.policy.discretizer.sizes)  # type: ignore[union-attr]
+        return sum(len(actions) for _, actions in episodes)
+
+    def train_offline(
+        self: SelfOffline,
+        gradient_steps: int,
+        batch_size: int | None = None,
+        callback: MaybeCallback = None,
+        log_interval: int = 1000,
+        tb_log_name: str = "GCSL_offline",
+        progress_bar: bool = False,
+    ) -> SelfOffline:
+        """
+        GCSL's supervised update on what the replay buffer holds (e.g. after ``add_demonstrations``), with no env
+        interaction: ``num_timesteps`` does not move and the env is never reset or stepped. ``learn`` can follow,
+        online, with the same buffer.
+
+        Callbacks get one ``on_step`` call per gradient step, so their step counters (``n_calls``, e.g. the
+        ``eval_freq`` of ``GoalEvalCallback`` or ``EvalCallback``) count gradient steps here.
+
+        :param gradient_steps: number of gradient steps
+        :param batch_size: minibatch size (None: the model's ``batch_size``)
+        :param callback: callback(s) called after every gradient step (SB3's ``MaybeCallback``)
+        :param log_interval: number of gradient steps between two dumps of the ``train/*`` values (their means over
+            the interval), with ``train/n_updates`` as the step; 0 dumps once at the end
+        :param tb_log_name: name of the tensorboard run
+        :param progress_bar: display a progress bar of the gradient steps (tqdm and rich)
+        :return: the trained model
+        """
+        check_int("gradient_steps", gradient_steps, low=1)
+        check_int("log_interval", log_interval)
+        batch_size = self.batch_size if batch_size is None else batch_size
+        check_int("batch_size", batch_size, low=1)
+        if self.replay_buffer is None or not self._has_finished_episode():
+            raise RuntimeError(
+                "train_offline needs finished episodes in the replay buffer: call model.add_demonstrations(...) first."
+            )
+
+        if self.num_timesteps == 0 and self.ema_decay == 0 and self.replay_buffer.goal_sampling == "pairs":
+            warnings.warn(
+                "train_offline on a model with GCSL's online defaults (uniform (t, t + h) pairs, no moving average): "
+                "GCSL.from_demonstrations(policy, env, data) builds the offline defaults, which reached more goals "
+                "offline (docs/recipe.md).",
+                stacklevel=2,
+            )
+        offline_training_loop(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
+        return self
 
 
 def offline_training_loop(

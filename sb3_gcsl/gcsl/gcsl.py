@@ -24,9 +24,8 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer, GCSLReplayBufferSamples
-from sb3_gcsl.common.datasets import prepare_episodes
 from sb3_gcsl.common.horizon import DEFAULT_HORIZON, EpisodeStepCounter, time_limit
-from sb3_gcsl.common.offline import offline_training_loop
+from sb3_gcsl.common.offline import OfflineTraining
 from sb3_gcsl.common.save_util import atomic_destination, check_model_file, load_gcsl_replay_buffer
 from sb3_gcsl.common.spaces import check_action_space, check_finite_observation, check_goal_observation_space
 from sb3_gcsl.common.torch_layers import skip_duplicate_image
@@ -37,7 +36,7 @@ from sb3_gcsl.gcsl.policies import GCSLPolicy, MultiInputPolicy
 SelfGCSL = TypeVar("SelfGCSL", bound="GCSL")
 
 
-class GCSL(OffPolicyAlgorithm):
+class GCSL(OfflineTraining, OffPolicyAlgorithm):
     """
     Goal-Conditioned Supervised Learning (GCSL).
 
@@ -539,60 +538,3 @@ class GCSL(OffPolicyAlgorithm):
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", *(["ema_policy"] if self.ema_policy is not None else [])], []
-
-    def add_demonstrations(self, source: Any) -> int:
-        """
-        Put whole episodes (demonstrations, offline data) into the replay buffer as finished trajectories, so that
-        relabeling uses them at once (paper Section 5.4: GCSL "simply adds the expert data to the initial dataset").
-        Every episode is checked first (observation keys and shapes, T + 1 observations for T actions, finite values,
-        actions inside the action space): on an error nothing is added. Continuous actions are mapped to the nearest
-        of the policy's bins, and the mapping error is reported in one warning. See ``docs/demonstrations.md``.
-
-        :param source: a ``minari.MinariDataset`` with the model's spaces, the id of a local Minari dataset, or an
-            iterable of episodes laid out as Minari's ``EpisodeData`` (objects or dicts with ``observations``, a dict of
-            arrays with T + 1 rows, the initial observation first, and ``actions``, T rows in the env's action space)
-        :return: the number of transitions added
-        """
-        episodes, mapping = prepare_episodes(source, self.policy)
-        self.replay_buffer.add_episodes(episodes)
-        if mapping is not None:
-            mapping.warn_if_inexact(self.policy.discretizer.sizes)  # type: ignore[union-attr]
-        return sum(len(actions) for _, actions in episodes)
-
-    def train_offline(
-        self: SelfGCSL,
-        gradient_steps: int,
-        batch_size: int | None = None,
-        callback: MaybeCallback = None,
-        log_interval: int = 1000,
-        tb_log_name: str = "GCSL_offline",
-        progress_bar: bool = False,
-    ) -> SelfGCSL:
-        """
-        GCSL's supervised update on what the replay buffer holds (e.g. after ``add_demonstrations``), with no env
-        interaction: ``num_timesteps`` does not move and the env is never reset or stepped. ``learn`` can follow,
-        online, with the same buffer.
-
-        Callbacks get one ``on_step`` call per gradient step, so their step counters (``n_calls``, e.g. the
-        ``eval_freq`` of ``GoalEvalCallback`` or ``EvalCallback``) count gradient steps here.
-
-        :param gradient_steps: number of gradient steps
-        :param batch_size: minibatch size (None: the model's ``batch_size``)
-        :param callback: callback(s) called after every gradient step (SB3's ``MaybeCallback``)
-        :param log_interval: number of gradient steps between two dumps of the ``train/*`` values (their means over
-            the interval), with ``train/n_updates`` as the step; 0 dumps once at the end
-        :param tb_log_name: name of the tensorboard run
-        :param progress_bar: display a progress bar of the gradient steps (tqdm and rich)
-        :return: the trained model
-        """
-        check_int("gradient_steps", gradient_steps, low=1)
-        check_int("log_interval", log_interval)
-        batch_size = self.batch_size if batch_size is None else batch_size
-        check_int("batch_size", batch_size, low=1)
-        if self.replay_buffer is None or not self._has_finished_episode():
-            raise RuntimeError(
-                "train_offline needs finished episodes in the replay buffer: call model.add_demonstrations(...) first."
-            )
-
-        offline_training_loop(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
-        return self
