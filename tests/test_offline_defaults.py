@@ -115,3 +115,27 @@ def test_bad_sources_get_the_add_demonstrations_errors(episodes):
     bad = [dict(observations=episodes[0]["observations"], actions=np.full((20, 2), np.nan, dtype=np.float32))]
     with pytest.raises(ValueError, match="Episode 0"):
         GCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", bad)
+
+
+@pytest.mark.slow
+def test_the_offline_defaults_learn_an_ogbench_maze(tmp_path):
+    """
+    docs/ogbench.md's snippet, seeded: ``GCSL.from_demonstrations`` with no other argument on 100 episodes of
+    pointmaze-medium-navigate (OGBench's procedure, seed 0), 5,000 gradient steps, OGBench's protocol with 5 episodes
+    per task. Measured with this test's code, seeds 0-2: 0.40, 0.56, 0.60; the online defaults on the same data and
+    budget: 0.12, 0.00, 0.08. The zero action reaches none of the 5 tasks' goals. The threshold 0.25 keeps a
+    margin under the worst seed. About a minute of one CPU core.
+    """
+    from sb3_gcsl.envs.ogbench import evaluate_ogbench, generate_dataset, load_ogbench_dataset, make_ogbench_env
+
+    name = "pointmaze-medium-navigate-v0"
+    path = generate_dataset(name, tmp_path / f"{name}.npz", num_episodes=100, seed=0)
+    env = make_ogbench_env(name)
+    threads = th.get_num_threads()
+    th.set_num_threads(1)  # as measured
+    try:
+        model = GCSL.from_demonstrations("MultiInputPolicy", env, load_ogbench_dataset(path, env=env), seed=0)
+        model.train_offline(5_000, log_interval=0)
+        assert evaluate_ogbench(model, name, episodes_per_task=5, seed=1000)["overall"] >= 0.25
+    finally:
+        th.set_num_threads(threads)
