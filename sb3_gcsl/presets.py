@@ -2,8 +2,10 @@
 Named configurations of ``GCSL``: keyword arguments that reproduce a published method, in one place.
 
 ``GCSL("MultiInputPolicy", env, **get_preset("ogbench-gcbc"))`` builds OGBench's GCBC (Park et al., ICLR 2025,
-``impls/agents/gcbc.py``). Each call returns a fresh dict, so a model never shares (or changes) a preset's
-``policy_kwargs``; override an entry by updating the dict (for example a smaller ``batch_size``).
+``impls/agents/gcbc.py``); ``get_preset("gaussian-512")`` is the Gaussian configuration that ``from_demonstrations``
+points to where the data's episodes are far from the env's time limit (docs/recipe.md). Each call returns a fresh
+dict, so a model never shares (or changes) a preset's ``policy_kwargs``; override an entry by updating the dict (for
+example a smaller ``batch_size``).
 """
 
 from typing import Any
@@ -36,13 +38,25 @@ def _ogbench_gcbc() -> dict[str, Any]:
     )
 
 
-_PRESETS = {"ogbench-gcbc": _ogbench_gcbc}
+def _gaussian_512() -> dict[str, Any]:
+    """
+    A Gaussian over continuous actions, time-invariant, a [512, 512, 512] MLP and Adam 3e-4 (OGBench's GCBC's sizes),
+    with GCSL's ReLU, learned std, PyTorch's init and uniform (t, t + h) pairs: the benchmark's ``gaussian-512``
+    variant.
+    """
+    return dict(
+        learning_rate=3e-4,
+        policy_kwargs=dict(action_head="gaussian", horizon_conditioned=False, net_arch=[512, 512, 512]),
+    )
+
+
+_PRESETS = {"ogbench-gcbc": _ogbench_gcbc, "gaussian-512": _gaussian_512}
 PRESETS = tuple(_PRESETS)
 
 
 def get_preset(name: str) -> dict[str, Any]:
     """
-    :param name: one of ``PRESETS``: ``"ogbench-gcbc"``
+    :param name: one of ``PRESETS``: ``"ogbench-gcbc"``, ``"gaussian-512"``
     :return: ``GCSL`` keyword arguments (a fresh dict)
     """
     if name not in _PRESETS:

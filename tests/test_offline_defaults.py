@@ -11,6 +11,7 @@ import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
 from sb3_gcsl import GCSL, WGCSL
 from sb3_gcsl.common.offline import OFFLINE_DEFAULTS, with_offline_defaults
 from sb3_gcsl.demonstrations import rollout_episodes
+from sb3_gcsl.presets import get_preset
 
 SMALL = dict(policy_kwargs=dict(net_arch=[16]), batch_size=16)
 pytestmark = pytest.mark.filterwarnings("ignore:add_demonstrations mapped")
@@ -81,8 +82,31 @@ def test_with_offline_defaults_copies_and_the_benchmark_variant_is_them():
     assert merged["policy_kwargs"] == dict(n_bins=9, net_arch=[8]) and kwargs == dict(policy_kwargs=dict(net_arch=[8]))
     merged["policy_kwargs"]["n_bins"] = 3
     assert OFFLINE_DEFAULTS["policy_kwargs"] == dict(n_bins=9)
-    # The OGBench rows of the offline defaults are this variant's: the same arguments
+    # The OGBench rows of the offline defaults and of the Gaussian configuration are these variants': the same arguments
     assert VARIANTS["time-varying-9bins-future-ema"] == (GCSL, with_offline_defaults({}))
+    assert VARIANTS["gaussian-512"] == (GCSL, get_preset("gaussian-512"))
+
+
+def test_episodes_far_from_the_time_limit_point_to_the_gaussian_configuration(episodes):
+    def cut(episode: dict, steps: int) -> dict:
+        observations = {key: value[: steps + 1] for key, value in episode["observations"].items()}
+        return dict(observations=observations, actions=episode["actions"][:steps])
+
+    for steps, far in ((9, True), (10, False), (20, False)):  # PointGoal-v0's time limit: 20 steps
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            GCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", [cut(e, steps) for e in episodes], **SMALL)
+        advice = [str(w.message) for w in caught if "gaussian-512" in str(w.message)]
+        assert len(advice) == far, steps
+        if far:
+            assert "(9 steps on average) are far from the env's time limit (20)" in advice[0]
+    gaussian = dict(policy_kwargs=dict(action_head="gaussian"))
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", message="The data's episodes")
+        GCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", [cut(e, 9) for e in episodes], **gaussian)
+        GCSL.from_demonstrations(
+            "MultiInputPolicy", "PointGoal-v0", [cut(e, 9) for e in episodes], **get_preset("gaussian-512")
+        )
 
 
 def test_wgcsl_has_the_path_too(episodes):

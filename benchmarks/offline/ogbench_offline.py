@@ -120,13 +120,7 @@ DATASETS = (
 # name -> (algorithm class, its keyword arguments besides policy, env, buffer_size, batch_size, seed and device)
 VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
     "gcsl-paper": (GCSL, dict(policy_kwargs=dict(horizon_conditioned=False))),
-    "gaussian-512": (
-        GCSL,
-        dict(
-            policy_kwargs=dict(action_head="gaussian", horizon_conditioned=False, net_arch=[512, 512, 512]),
-            learning_rate=3e-4,
-        ),
-    ),
+    "gaussian-512": (GCSL, get_preset("gaussian-512")),
     "time-varying": (GCSL, {}),
     "time-varying-5bins": (GCSL, dict(policy_kwargs=dict(n_bins=5))),
     "relabel-discount": (GCSL, dict(replay_buffer_kwargs=dict(relabel_discount=0.99))),

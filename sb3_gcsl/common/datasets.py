@@ -90,22 +90,22 @@ def prepare_episodes(
     return prepared, BinMapping(len(all_distances), float(all_distances.mean()), float(all_distances.max()))
 
 
-def count_transitions(source: Any) -> tuple[Any, int]:
+def count_transitions(source: Any) -> tuple[Any, int, int]:
     """
-    Count the transitions of a demonstration source before a model exists (``GCSL.from_demonstrations`` sizes the
-    replay buffer with it); the episodes are checked later, by ``prepare_episodes``.
+    Count the episodes and transitions of a demonstration source before a model exists (``GCSL.from_demonstrations``
+    sizes the replay buffer with them); the episodes are checked later, by ``prepare_episodes``.
 
     :param source: what ``add_demonstrations`` takes
     :return: the source, read into a list where it is an iterable of episodes (so that it can be read again; a dataset
-        id becomes its Minari dataset), and its number of transitions
+        id becomes its Minari dataset), its number of episodes and its number of transitions
     """
     if isinstance(source, str):
         source = import_minari().load_dataset(source)
     if _is_minari_dataset(source):
-        return source, int(source.total_steps)
+        return source, int(source.total_episodes), int(source.total_steps)
     episodes = list(_read_episodes(source, None, None))
     lengths = [np.shape(_episode_arrays(episode, index)[1]) for index, episode in enumerate(episodes)]
-    return episodes, sum(shape[0] for shape in lengths if shape)  # a bad episode's error comes from prepare_episodes
+    return episodes, len(episodes), sum(shape[0] for shape in lengths if shape)  # prepare_episodes raises on bad ones
 
 
 def map_actions_to_bins(actions: np.ndarray, policy: "GCSLPolicy") -> tuple[np.ndarray, np.ndarray | None]:

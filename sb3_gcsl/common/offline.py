@@ -55,6 +55,26 @@ def _smallest_buffer(env: Any) -> int:
     return getattr(spec, "max_episode_steps", None) or 1
 
 
+def _point_to_the_gaussian_configuration(model: "GCSL", episode_length: float) -> None:
+    """
+    Warn where the data's episodes are less than half or more than twice the env's time limit and the policy is
+    categorical: on such data (OGBench's stitch datasets, 200-step episodes for a limit of 1,000, and cube-single-play,
+    1,000 for 200) the Gaussian configuration ``get_preset("gaussian-512")`` reached more goals (docs/recipe.md).
+
+    :param model: the model built by ``from_demonstrations``
+    :param episode_length: the data's mean episode length
+    """
+    if model.horizon is None or model.policy.discretizer is None:
+        return
+    if not 0.5 <= episode_length / model.horizon <= 2.0:
+        warnings.warn(
+            f"The data's episodes ({episode_length:.0f} steps on average) are far from the env's time limit "
+            f"({model.horizon}): on such data (OGBench's stitch and cube datasets) the Gaussian configuration "
+            '**sb3_gcsl.presets.get_preset("gaussian-512") reached more goals than the offline defaults (docs/recipe.md).',
+            stacklevel=3,
+        )
+
+
 class OfflineTraining:
     """GCSL's methods for data it did not collect (see the module docstring)."""
 
@@ -72,13 +92,14 @@ class OfflineTraining:
         :param kwargs: other keyword arguments of the algorithm; they take precedence over the offline defaults
         :return: the model, its replay buffer holding the data
         """
-        episodes, transitions = count_transitions(source)
+        episodes, n_episodes, transitions = count_transitions(source)
         env = maybe_make_env(env, kwargs.get("verbose", 0))
         kwargs = {"buffer_size": max(transitions, _smallest_buffer(env)), **with_offline_defaults(kwargs)}
         model = cls(policy, env, **kwargs)  # type: ignore[call-arg]
         with warnings.catch_warnings():  # the bins are the measured choice: their mapping error is no news here
             warnings.filterwarnings("ignore", message="add_demonstrations mapped")
             model.add_demonstrations(episodes)  # type: ignore[attr-defined]
+        _point_to_the_gaussian_configuration(model, transitions / max(n_episodes, 1))
         return model
 
     def add_demonstrations(self: "GCSL", source: Any) -> int:
