@@ -2,7 +2,7 @@
 
 import warnings
 from collections.abc import Callable, Sequence
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import torch as th
@@ -13,6 +13,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
 from sb3_gcsl.common.spaces import check_achieved_goal_key, check_goal_observation_space
+from sb3_gcsl.common.type_aliases import GCSLNextSamples, GCSLReplayBufferSamples
 from sb3_gcsl.common.validation import is_int, is_real
 
 # GCSLReplayBuffer's arrays besides ``observations`` with one row per transition slot: (buffer_size, n_envs, ...)
@@ -20,41 +21,6 @@ _TRANSITION_ARRAYS = ("actions", "next_achieved_goals", "steps_to_end")
 
 # How GCSLReplayBuffer draws a relabeled (t, h): see its ``goal_sampling`` parameter
 GOAL_SAMPLING = ("pairs", "future")
-
-
-class GCSLReplayBufferSamples(NamedTuple):
-    """
-    A batch of relabeled tuples (s_t, a_t, g = s_{t+h}, h).
-
-    :param observations: observation dict at time t; ``desired_goal`` holds the relabeled goal
-        (the ``achieved_goal`` of the state h steps later)
-    :param actions: the actions taken at time t, as stored (scaled to [-1, 1] for Box spaces)
-    :param horizons: h, the number of steps from s_t to the goal state (long tensor, shape (batch,))
-    :param weights: per-sample weights of the supervised loss (float tensor, shape (batch,))
-    """
-
-    observations: TensorDict
-    actions: th.Tensor
-    horizons: th.Tensor
-    weights: th.Tensor
-
-
-class GCSLNextSamples(NamedTuple):
-    """
-    The next state s_{t+1} of each tuple (s_t, a_t, g, h) of a batch, under the same relabeled goal g
-    (``GCSLReplayBuffer.sample_with_next``).
-
-    :param observations: observation dict at time t+1 with g in ``desired_goal`` (normalized as the batch is); at an
-        episode's last step, which has no stored s_{t+1}, it holds another row's entries: mask it with ``has_next``
-    :param has_next: whether s_{t+1} is stored, i.e. t is not its episode's last step (bool tensor, shape (batch,))
-    :param achieved_goals: the achieved goal of s_{t+1} (stored for every step), unnormalized (numpy array)
-    :param goals: the relabeled goals g, unnormalized (numpy array)
-    """
-
-    observations: TensorDict
-    has_next: th.Tensor
-    achieved_goals: np.ndarray
-    goals: np.ndarray
 
 
 def _unsupported(name: str, reason: str) -> Any:
@@ -390,6 +356,39 @@ class GCSLReplayBuffer(HerReplayBuffer):
             achieved_goals=self._next_achieved_goals(rows, env_indices),
             goals=goals,
         )
+
+    def sample_subgoals(
+        self, batch_size: int, subgoal_steps: int, env: VecNormalize | None = None
+    ) -> tuple[GCSLReplayBufferSamples, TensorDict, th.Tensor]:
+        """
+        Sample for a hierarchical policy (``sb3_gcsl.HGCSL``): pairs (s_t, g = s_{t+h}) drawn as ``sample`` draws them,
+        and from each
+
+        - the low level's tuple (s_t, a_t, s_{t+k}, k), k = min(``subgoal_steps``, the states after t in its episode):
+          the state ``subgoal_steps`` later or the episode's last one (HIQL's and hierarchical flow BC's min(t + k, end));
+        - the high level's input, s_t with g, and its target, the achieved goal at t + min(``subgoal_steps``, h): the
+          subgoal, never beyond the goal.
+
+        :param batch_size: number of pairs
+        :param subgoal_steps: steps from a state to its subgoal
+        :param env: VecNormalize wrapper whose observation statistics normalize the observations, if any
+        :return: the low level's samples, the high level's observation dict (g in ``desired_goal``) and its targets
+            (unnormalized goals)
+        """
+        rows, env_indices, horizons = self._sample_pairs(batch_size)
+        low_horizons = np.minimum(subgoal_steps, self.steps_to_end[rows, env_indices]).astype(np.int64)
+        low = self._get_pair_samples(rows, env_indices, low_horizons, env)
+        high = self._get_pair_samples(rows, env_indices, horizons, env)
+        subgoals = self._relabeled_goals(rows, env_indices, np.minimum(subgoal_steps, horizons))
+        return low, high.observations, self.to_torch(subgoals, copy=False)
+
+    def sample_achieved_goals(self, n_goals: int) -> np.ndarray:
+        """
+        :param n_goals: number of goals
+        :return: the achieved goals of uniformly drawn states of the stored finished episodes, unnormalized
+        """
+        rows, env_indices, _ = self._draw(n_goals, lambda n_draws: np.ones(n_draws, dtype=np.int64))
+        return self._relabeled_goals(rows, env_indices, np.zeros(n_goals, dtype=np.int64))
 
     def _get_pair_samples(
         self, rows: np.ndarray, env_indices: np.ndarray, horizons: np.ndarray, env: VecNormalize | None

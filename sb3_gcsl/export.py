@@ -12,6 +12,7 @@ from torch import nn
 
 from sb3_gcsl.gcsl import GCSL
 from sb3_gcsl.gcsl.policies import GCSLPolicy
+from sb3_gcsl.hgcsl.policies import HGCSLPolicy
 
 HORIZON_INPUT = "remaining_horizon"
 ACTION_OUTPUT = "action"
@@ -35,6 +36,8 @@ class GreedyActionModule(nn.Module):
         super().__init__()
         self.policy = policy
         self.observation_keys = list(policy.observation_space.spaces)
+        # An HGCSL policy's low level is commanded its subgoal's horizon, not the episode's
+        self.takes_horizon = policy.horizon_conditioned and not isinstance(policy, HGCSLPolicy)
         action_space = policy.action_space
         self.action_dtype = _torch_dtype(action_space.dtype)
         self.is_box = isinstance(action_space, spaces.Box)
@@ -53,7 +56,10 @@ class GreedyActionModule(nn.Module):
         n_keys = len(self.observation_keys)
         obs = dict(zip(self.observation_keys, inputs[:n_keys], strict=True))
         # The remaining horizon, capped as predict caps it (max_command_horizon)
-        horizons = th.clamp(inputs[n_keys], max=self.policy.command_cap) if self.policy.horizon_conditioned else None
+        if isinstance(self.policy, HGCSLPolicy):  # both levels: the most likely landmark, then the action towards it
+            obs, horizons = self.policy.towards_subgoals(obs, deterministic=True)
+        else:
+            horizons = th.clamp(inputs[n_keys], max=self.policy.command_cap) if self.takes_horizon else None
         actions = self.policy.head.mode(self.policy(obs, horizons))
         if self.is_box:
             actions = actions.to(self.low.dtype)
@@ -89,12 +95,14 @@ def export_onnx(model: GCSL | GCSLPolicy, path: str | os.PathLike, opset_version
         raise TypeError(f"export_onnx needs a Dict observation space, got {type(policy.observation_space).__name__}.")
     if importlib.util.find_spec("onnx") is None:
         raise ImportError("export_onnx needs the onnx package: pip install 'sb3-gcsl[onnx]' (or pip install onnx).")
+    if isinstance(policy, HGCSLPolicy) and not policy.has_landmarks:
+        raise RuntimeError("An HGCSL policy has subgoals only after training: train (or load a trained model) first.")
     policy = copy.deepcopy(policy).to("cpu")
     policy.set_training_mode(False)
     module = GreedyActionModule(policy)
     example_inputs = [_example_input(space) for space in policy.observation_space.spaces.values()]
     input_names = list(module.observation_keys)
-    if policy.horizon_conditioned:
+    if module.takes_horizon:
         example_inputs.append(th.ones(2, dtype=th.float32))
         input_names.append(HORIZON_INPUT)
     dynamic_axes = {name: {0: "batch"} for name in [*input_names, ACTION_OUTPUT]}

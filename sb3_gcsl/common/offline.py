@@ -5,18 +5,16 @@ with no env interaction, the ``train/*`` values averaged over each log interval,
 an optional progress bar).
 """
 
+import sys
 import time
 import warnings
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.callbacks import CallbackList, ProgressBarCallback
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
 from stable_baselines3.common.utils import configure_logger
-from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.common.datasets import count_transitions, prepare_episodes
-from sb3_gcsl.common.horizon import time_limit
 from sb3_gcsl.common.validation import check_int
 
 if TYPE_CHECKING:
@@ -45,14 +43,6 @@ def with_offline_defaults(kwargs: dict[str, Any]) -> dict[str, Any]:
     if merged["policy_kwargs"].get("action_head", "categorical") != "categorical":
         del merged["policy_kwargs"]["n_bins"]
     return merged
-
-
-def _smallest_buffer(env: Any) -> int:
-    """:return: the transitions of one episode of each of ``env``'s envs (the smallest buffer GCSL accepts), or 1"""
-    if isinstance(env, VecEnv):
-        return (time_limit(env) or 1) * env.num_envs
-    spec = getattr(env, "spec", None)
-    return getattr(spec, "max_episode_steps", None) or 1
 
 
 def _point_to_the_gaussian_configuration(model: "GCSL", episode_length: float) -> None:
@@ -93,9 +83,13 @@ class OfflineTraining:
         :return: the model, its replay buffer holding the data
         """
         episodes, n_episodes, transitions = count_transitions(source)
-        env = maybe_make_env(env, kwargs.get("verbose", 0))
-        kwargs = {"buffer_size": max(transitions, _smallest_buffer(env)), **with_offline_defaults(kwargs)}
-        model = cls(policy, env, **kwargs)  # type: ignore[call-arg]
+        kwargs = with_offline_defaults(kwargs)
+        if "buffer_size" in kwargs:
+            model = cls(policy, env, **kwargs)  # type: ignore[call-arg]
+        else:  # sized once the model knows its time limit and envs (a placeholder passes the constructor's check)
+            model = cls(policy, env, buffer_size=sys.maxsize, _init_setup_model=False, **kwargs)  # type: ignore[call-arg]
+            model.buffer_size = max(transitions, (model.horizon or 1) * model.n_envs)  # type: ignore[attr-defined]
+            model._setup_model()  # type: ignore[attr-defined]
         with warnings.catch_warnings():  # the bins are the measured choice: their mapping error is no news here
             warnings.filterwarnings("ignore", message="add_demonstrations mapped")
             model.add_demonstrations(episodes)  # type: ignore[attr-defined]

@@ -1,0 +1,109 @@
+from typing import Any, ClassVar
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv
+from torch.nn import functional as F
+
+from sb3_gcsl.gcsl.gcsl import GCSL
+from sb3_gcsl.hgcsl.policies import HGCSLPolicy, MultiInputPolicy
+
+# Reached goals sampled from the buffer to place the landmarks among (farthest-point sampling)
+LANDMARK_CANDIDATES = 20_000
+
+
+class HGCSL(GCSL):
+    """
+    Hierarchical Goal-Conditioned Supervised Learning: GCSL with a high level that proposes a subgoal ``subgoal_steps``
+    ahead and GCSL's policy to reach it, both trained by relabeled maximum likelihood from the same buffer, with no
+    value function. This is HIQL's policy structure (Park et al., NeurIPS 2023) without its value, as the hierarchical
+    flow BC of Park et al. 2025 ("Horizon Reduction Makes RL Scalable", ``agents/hgcfbc.py``), with a categorical over
+    landmarks for the high level instead of a flow.
+
+    Per relabeled pair (s_t, g = s_{t+h}) (``GCSLReplayBuffer.sample_subgoals``):
+
+    - the low level maximises log pi(a_t | s_t, s_{t+k} [, k]), k = min(``subgoal_steps``, steps to the episode's end);
+    - the high level maximises log pi_h(w | s_t, g), w the landmark nearest to s_{t+min(subgoal_steps, h)}.
+
+    One Adam step on the sum of both losses per gradient step (the levels share no parameter). The landmarks are placed
+    at the first gradient step, among ``LANDMARK_CANDIDATES`` goals reached in the buffer, and kept (online training
+    keeps the first ones). Acting re-plans the subgoal at every step (``HGCSLPolicy.act``). The low level is
+    time-invariant unless ``policy_kwargs=dict(horizon_conditioned=True)``, then conditioned on k (``max_horizon`` =
+    ``subgoal_steps``).
+
+    :param policy: the policy model to use (``"MultiInputPolicy"`` or an ``HGCSLPolicy`` subclass)
+    :param env: the goal-conditioned env (Dict observation {observation, achieved_goal, desired_goal}), or its id
+    :param subgoal_steps: steps from a state to its subgoal (HIQL and hierarchical flow BC on point mazes: 25)
+    :param _init_setup_model: whether or not to build the network at the creation of the instance
+    :param kwargs: GCSL's parameters, by keyword (see ``GCSL``); ``policy_kwargs`` takes ``HGCSLPolicy``'s
+        (``n_landmarks``, ``subgoal_net_arch``, and ``GCSLPolicy``'s)
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MultiInputPolicy": MultiInputPolicy}
+    policy: HGCSLPolicy
+
+    def __init__(
+        self,
+        policy: str | type[HGCSLPolicy],
+        env: GymEnv | str,
+        subgoal_steps: int = 25,
+        _init_setup_model: bool = True,
+        **kwargs: Any,
+    ):
+        self.subgoal_steps = subgoal_steps
+        super().__init__(policy, env, _init_setup_model=False, **kwargs)
+        if _init_setup_model:
+            self._setup_model()
+
+    def _resolve_horizon_input(self) -> None:
+        """The low level's horizon is the subgoal's: time-invariant by default, else ``max_horizon = subgoal_steps``."""
+        self.policy_kwargs["subgoal_steps"] = self.subgoal_steps
+        self.policy_kwargs.setdefault("horizon_conditioned", False)
+        if self.policy_kwargs["horizon_conditioned"]:
+            self.policy_kwargs.setdefault("max_horizon", self.subgoal_steps)
+
+    def train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        """
+        Per minibatch of relabeled pairs: the low level's weighted negative log-likelihood of the taken actions given
+        the subgoal, plus the high level's cross-entropy of the landmark nearest to the subgoal, one Adam step.
+
+        :param gradient_steps: number of gradient steps
+        :param batch_size: minibatch size
+        """
+        if not self._has_finished_episode():
+            return
+        if not self.policy.has_landmarks:
+            rng = np.random.default_rng(int(np.random.randint(2**31)))
+            self.policy.set_landmarks(self.replay_buffer.sample_achieved_goals(LANDMARK_CANDIDATES), rng)
+            self._sync_ema_landmarks()
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        stats = []
+        for _ in range(gradient_steps):
+            low, high_obs, subgoals = self.replay_buffer.sample_subgoals(
+                batch_size, self.subgoal_steps, env=self._vec_normalize_env
+            )
+            loss, low_stats = self._policy_loss(low, low.weights)
+            logits = self.policy.subgoal_logits(high_obs)
+            labels = self.policy.nearest_landmarks(subgoals)
+            subgoal_loss = F.cross_entropy(logits, labels)
+
+            self.policy.optimizer.zero_grad()
+            (loss + subgoal_loss).backward()
+            self.policy.optimizer.step()
+            self._update_ema()
+            with th.no_grad():
+                accuracy = (logits.argmax(dim=1) == labels).float().mean()
+            stats.append(th.cat((low_stats, th.stack((subgoal_loss.detach(), accuracy)))))
+        self._record_train_stats(gradient_steps, stats)
+
+    def _sync_ema_landmarks(self) -> None:
+        """Give the moving average (``ema_decay``) the landmarks: buffers are not averaged, and they never change after."""
+        if self.ema_policy is not None:
+            self.ema_policy.landmarks.copy_(self.policy.landmarks)
+            self.ema_policy.has_landmarks.copy_(self.policy.has_landmarks)
+
+    def _train_stat_names(self) -> tuple[str, ...]:
+        """:return: GCSL's statistics of the low level, then the high level's loss and accuracy"""
+        return (*super()._train_stat_names(), "subgoal_loss", "subgoal_accuracy")

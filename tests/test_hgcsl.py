@@ -1,0 +1,148 @@
+"""HGCSL: subgoal sampling (exact), landmarks, training, acting, save/load and ONNX of both levels."""
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+import pytest
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.logger import configure
+
+import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
+from sb3_gcsl import HGCSL, GCSLReplayBuffer, HGCSLPolicy
+from sb3_gcsl.demonstrations import rollout_episodes
+from sb3_gcsl.hgcsl.policies import farthest_points
+
+pytestmark = pytest.mark.filterwarnings("ignore:add_demonstrations mapped")
+SMALL = dict(policy_kwargs=dict(net_arch=[16], n_landmarks=8), batch_size=16, subgoal_steps=3)
+
+
+def labeled(episode_id: int, length: int) -> dict[str, np.ndarray]:
+    """Observations (episode id, step index) of an episode of ``length`` steps, its achieved goal the same."""
+    label = np.stack([np.full(length + 1, episode_id), np.arange(length + 1)], axis=1).astype(np.float32)
+    return {"observation": label, "achieved_goal": label, "desired_goal": np.full_like(label, -7.0)}
+
+
+@pytest.mark.parametrize("goal_sampling", ["pairs", "future"])
+def test_subgoals_are_k_steps_ahead_never_past_the_goal_or_the_end(goal_sampling):
+    box = spaces.Box(-1e6, 1e6, (2,), np.float32)
+    space = spaces.Dict(observation=box, achieved_goal=box, desired_goal=box)
+    buffer = GCSLReplayBuffer(200, space, spaces.Box(-1, 1, (1,)), device="cpu", goal_sampling=goal_sampling)
+    lengths = {0: 9, 1: 2, 2: 30, 3: 1}
+    buffer.add_episodes([(labeled(i, n), np.full((n, 1), i / 10)) for i, n in lengths.items()])
+    k = 4
+    low, high_obs, subgoals = buffer.sample_subgoals(20_000, k)
+    state = low.observations["observation"].numpy()
+    ends = np.array([lengths[int(i)] for i in state[:, 0]])
+    # The low level: the state k steps later, or the episode's last one; its horizon is that many steps
+    low_goal = low.observations["desired_goal"].numpy()
+    assert np.all(low_goal[:, 0] == state[:, 0])
+    assert np.array_equal(low_goal[:, 1], np.minimum(state[:, 1] + k, ends))
+    assert np.array_equal(low.horizons.numpy(), low_goal[:, 1] - state[:, 1])
+    assert np.allclose(low.actions.numpy()[:, 0], state[:, 0] / 10)  # the action taken at t
+    # The high level: the same states, the pair's goal, and its target min(k, h) steps ahead
+    assert np.array_equal(high_obs["observation"].numpy(), state)
+    goal = high_obs["desired_goal"].numpy()
+    horizons = goal[:, 1] - state[:, 1]
+    assert np.all(goal[:, 0] == state[:, 0]) and np.all(goal[:, 1] <= ends)
+    assert np.array_equal(subgoals.numpy()[:, 1], state[:, 1] + np.minimum(k, horizons))
+    assert np.all(subgoals.numpy()[:, 0] == state[:, 0])
+    # Every case is drawn: a subgoal before the goal, at the goal (h <= k), and cut by the episode's end (low level)
+    assert (horizons > k).any() and ((horizons <= k) & (horizons > 0)).any()
+    assert (low.horizons.numpy() < k).any()
+
+
+def test_farthest_points_spread_over_the_points_and_nearest_landmarks():
+    rng = np.random.default_rng(0)
+    grid = np.stack(np.meshgrid(np.arange(10.0), np.arange(10.0)), axis=-1).reshape(-1, 2)
+    chosen = farthest_points(grid, 4, rng)
+    # Greedy k-center: every point within twice the best covering radius of 4 centers (about 3.18 here)
+    assert np.linalg.norm(grid[:, None] - chosen[None], axis=2).min(axis=1).max() <= 2 * 3.19
+    chosen = farthest_points(grid, 100, rng)
+    assert len(np.unique(chosen, axis=0)) == 100  # all of them, each once
+    assert len(farthest_points(grid[:3], 10, rng)) == 3
+
+    policy = HGCSL("MultiInputPolicy", "PointGoal-v0", **SMALL).policy
+    points = rng.uniform(-1, 1, size=(500, 2))
+    policy.set_landmarks(points, rng)
+    assert policy.has_landmarks and policy.landmarks.shape == (8, 2)
+    goals = th.as_tensor(rng.uniform(-1, 1, size=(50, 2)), dtype=th.float32)
+    distances = th.cdist(goals, policy.landmarks)
+    assert th.equal(policy.nearest_landmarks(goals), distances.argmin(dim=1))
+    with pytest.raises(ValueError, match="n_landmarks=8"):
+        policy.set_landmarks(points[:5], rng)
+
+
+@pytest.fixture(scope="module")
+def episodes() -> list[dict]:
+    """20 episodes of uniformly random actions on PointGoal-v0 (20 steps each)."""
+    return rollout_episodes(gym.make("PointGoal-v0"), None, 20, seed=0)
+
+
+def test_offline_training_places_landmarks_and_acts_towards_them(episodes, tmp_path):
+    model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **SMALL)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    assert isinstance(model.policy, HGCSLPolicy) and not model.policy.horizon_conditioned
+    obs, _ = gym.make("PointGoal-v0").reset(seed=1)
+    with pytest.raises(RuntimeError, match="train before acting"):
+        model.predict(obs)
+    model.train_offline(20, log_interval=0)
+    landmarks = model.policy.landmarks.clone()
+    reached = np.concatenate([episode["observations"]["achieved_goal"] for episode in episodes])
+    assert all(np.isclose(reached, landmark.numpy(), atol=1e-6).all(axis=1).any() for landmark in landmarks)
+    assert th.equal(model.ema_policy.landmarks, landmarks)  # the moving average acts with the same landmarks
+    model.train_offline(5, log_interval=0)
+    assert th.equal(model.policy.landmarks, landmarks)  # placed once
+    logged = pd.read_csv(tmp_path / "progress.csv")
+    assert {"train/loss", "train/subgoal_loss", "train/subgoal_accuracy"} <= set(logged.columns)
+    action, state = model.predict(obs, deterministic=True)
+    assert action.shape == (2,) and state is None
+    # The low level acts towards the most likely landmark
+    obs_tensor, _ = model.acting_policy.obs_to_tensor(obs)
+    low_obs, horizons = model.acting_policy.towards_subgoals(obs_tensor, deterministic=True)
+    best = model.acting_policy.subgoal_logits(obs_tensor).argmax(dim=1)
+    assert th.equal(low_obs["desired_goal"], landmarks[best]) and horizons is None
+
+
+def test_online_learning_with_a_time_varying_low_level():
+    model = HGCSL(
+        "MultiInputPolicy", "PointGoal-v0", learning_starts=60, random_exploration_steps=100,
+        **{**SMALL, "policy_kwargs": dict(SMALL["policy_kwargs"], horizon_conditioned=True)},
+    )  # fmt: skip
+    assert model.policy.horizon_conditioned and model.policy.max_horizon == 3  # the subgoal's horizon
+    model.learn(200)
+    assert model.policy.has_landmarks and model.num_timesteps == 200
+    obs_tensor, _ = model.policy.obs_to_tensor(gym.make("PointGoal-v0").reset(seed=0)[0])
+    _, horizons = model.policy.towards_subgoals(obs_tensor, deterministic=True)
+    assert horizons.tolist() == [3.0]
+
+
+def test_save_load_and_onnx_give_the_same_actions(episodes, tmp_path):
+    ort = pytest.importorskip("onnxruntime")
+    from sb3_gcsl import export_onnx
+
+    model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **SMALL)
+    with pytest.raises(RuntimeError, match="only after training"):
+        export_onnx(model, tmp_path / "untrained.onnx")
+    model.train_offline(30, log_interval=0)
+    model.save(tmp_path / "model.zip")
+    loaded = HGCSL.load(tmp_path / "model.zip")
+    assert loaded.subgoal_steps == 3 and th.equal(loaded.policy.landmarks, model.policy.landmarks)
+    env = gym.make("PointGoal-v0")
+    batch = [env.reset(seed=seed)[0] for seed in range(6)]
+    stacked = {key: np.stack([obs[key] for obs in batch]) for key in batch[0]}
+    actions = model.predict(stacked, deterministic=True)[0]
+    assert np.array_equal(loaded.predict(stacked, deterministic=True)[0], actions)
+    export_onnx(model, tmp_path / "model.onnx")
+    session = ort.InferenceSession(str(tmp_path / "model.onnx"))
+    assert [node.name for node in session.get_inputs()] == list(model.observation_space.spaces)  # no horizon input
+    onnx_actions = session.run(None, {key: stacked[key] for key in model.observation_space.spaces})[0]
+    assert np.allclose(onnx_actions, actions, atol=1e-6)
+
+
+def test_bad_arguments():
+    for bad, error in ((0, ValueError), (2.5, TypeError)):
+        with pytest.raises(error, match="subgoal_steps"):
+            HGCSL("MultiInputPolicy", "PointGoal-v0", subgoal_steps=bad)
+    with pytest.raises(ValueError, match="n_landmarks"):
+        HGCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(n_landmarks=1))
