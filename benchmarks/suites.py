@@ -45,6 +45,7 @@ SCREEN_ONLINE = (
     "screen_gcsl_9bins",
     "screen_gcsl_9bins_future",
     "screen_gcsl_ema",
+    "screen_gcsl_discount",
 )
 
 
@@ -141,6 +142,61 @@ def _screen_runs() -> tuple[Command, ...]:
             ("20000", "5000", ("FetchReach-v4",)),
         )
     ]
+    return tuple(runs)
+
+
+# The online finalists for the defaults (figure3's rows), on the full suite with 3 seeds
+RECIPE_FINALISTS = ("screen_gcsl", "screen_wgcsl", "screen_gcsl_discount")
+# The full online suite: (budget, evaluation frequency, envs)
+RECIPE_ONLINE = (
+    ("100000", "10000", ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0", "PointMaze_UMaze-v3")),
+    ("20000", "5000", ("FetchReach-v4",)),
+    ("200000", "10000", ("PointMaze_Medium-v3",)),
+)
+
+
+def _recipe_runs() -> tuple[Command, ...]:
+    """
+    :return: the full suite's online runs: each finalist on every task, 3 seeds (one command per seed and budget);
+        one TD3 + SB3 HER seed on PointMaze_UMaze-v3 beside them (the CPU ratio on the same machine); FetchPush-v4 at
+        1e6, one seed, with the defaults and WGCSL's weights. The offline suite's runs are the ogbench suite's and
+        recipe-screen's (FetchReach-v4 offline).
+    """
+
+    def figure3(algos: Sequence[str], seed: int, timesteps: str, eval_freq: str, envs: Sequence[str]) -> Command:
+        return (
+            "figure3", "--seeds", "1", "--first-seed", str(seed), "--timesteps", timesteps, "--eval-freq", eval_freq,
+            "--algos", *algos, "--envs", *envs, "--jobs", "1", "--log-folder", "logs/recipe",
+            "--output", "benchmarks/results/recipe_online.csv",
+        )  # fmt: skip
+
+    runs = [figure3(RECIPE_FINALISTS, seed, *budget) for seed in range(3) for budget in RECIPE_ONLINE]
+    runs.append(figure3(("td3_sb3her",), 0, "100000", "10000", ("PointMaze_UMaze-v3",)))
+    runs.append(figure3(("screen_gcsl", "screen_wgcsl"), 0, "1000000", "50000", ("FetchPush-v4",)))
+    return tuple(runs)
+
+
+def _hierarchical_runs() -> tuple[Command, ...]:
+    """:return: HGCSL and the offline defaults on the long-horizon datasets, 3 seeds; HGCSL's k on large-navigate"""
+    evaluations = ("--eval-at", "10000", "20000", "25000", "30000", "40000")
+    datasets = ("pointmaze-large-navigate-v0", "pointmaze-giant-navigate-v0", "pointmaze-medium-stitch-v0")
+    runs: list[Command] = [
+        (
+            "ogbench_offline",
+            "--datasets",
+            *datasets,
+            "--variants",
+            "hgcsl",
+            "time-varying-9bins-future-ema",
+            "--seeds",
+            seed,
+            *evaluations,
+        )
+        for seed in ("0", "1", "2")
+    ]
+    runs.append(
+        ("ogbench_offline", "--datasets", datasets[0], "--variants", "hgcsl-k10", "hgcsl-k50", "--seeds", "0", *evaluations)
+    )
     return tuple(runs)
 
 
@@ -409,6 +465,19 @@ SUITES: dict[str, Suite] = {
         "online: PointMaze_UMaze-v3 and GoalPusher-v0 at 5e4, FetchReach-v4 at 2e4), 2 seeds",
         runs=_screen_runs(),
         tables=(("plot_recipe",),),
+    ),
+    "recipe": Suite(
+        "The defaults' finalists on the full online suite (the paper's tasks and PointMaze_UMaze-v3 at 1e5, "
+        "FetchReach-v4 at 2e4, PointMaze_Medium-v3 at 2e5), 3 seeds, TD3 + SB3 HER beside them, FetchPush-v4 at 1e6 "
+        "(docs/recipe.md); the offline suite is the ogbench suite's",
+        runs=_recipe_runs(),
+        tables=(("plot_recipe",),),
+    ),
+    "hierarchical": Suite(
+        "HGCSL against the offline defaults on OGBench's long-horizon datasets (large and giant navigate, medium "
+        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead on large-navigate (docs/ogbench.md)",
+        runs=_hierarchical_runs(),
+        tables=(("plot_ogbench",),),
     ),
     "offline-collapse": Suite(
         "Why offline success falls between checkpoints: the 5-bin time-varying policy, and 9 bins with state-then-future "

@@ -41,6 +41,8 @@ Variants (:data:`VARIANTS`):
   (``GCSL.from_demonstrations``'s arguments, ``sb3_gcsl.common.offline.OFFLINE_DEFAULTS``);
 - ``time-varying-5bins-sampled``: ``time-varying-5bins`` (the same training) evaluated with actions sampled from the
   policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
+- ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead; ``hgcsl-k10``, ``hgcsl-k50``: 10
+  and 50 steps;
 - ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting
   (``max_command_horizon=200``: the stitch datasets' episodes are 200 steps long, so no longer horizon is learnt).
 
@@ -107,7 +109,8 @@ from benchmarks.common import (
     run_as_completed,
     write_json,
 )
-from sb3_gcsl import GCSL, WGCSL
+from sb3_gcsl import GCSL, HGCSL, WGCSL
+from sb3_gcsl.common.offline import with_offline_defaults
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 from sb3_gcsl.presets import get_preset
 
@@ -143,6 +146,13 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
         dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999),
     ),
 }
+VARIANTS.update(
+    {
+        # HGCSL (sb3_gcsl.HGCSL) with the offline defaults and subgoals 25 steps ahead (HIQL's), then 10 and 50
+        f"hgcsl{suffix}": (HGCSL, {**with_offline_defaults({}), **settings})
+        for suffix, settings in (("", {}), ("-k10", dict(subgoal_steps=10)), ("-k50", dict(subgoal_steps=50)))
+    }
+)
 # The variants evaluated with actions sampled from the policy (the others with its most likely ones, as OGBench)
 SAMPLED_EVALUATION = frozenset({"time-varying-5bins-sampled"})
 # The methods of OGBench's benchmark table, in its order

@@ -9,7 +9,10 @@ per dataset,
 a row per variant with its success at every evaluation and per task at the last one::
 
     python -m benchmarks plot_ogbench [--csv benchmarks/results/ogbench.csv] [--figure docs/figures/ogbench.png] \\
-        [--doc docs/ogbench.md] [--batch-size 256]
+        [--doc docs/ogbench.md] [--batch-size 256] [--snippet-csv benchmarks/results/ogbench_snippet.csv]
+
+It also writes, between ``<!-- ogbench-snippet:begin -->`` and ``<!-- ogbench-snippet:end -->``, what the page's
+snippet reaches (its data and budget, ``--snippet-csv``) next to the offline defaults at the full budget.
 
 The CSV may hold runs of several batch sizes and dataset sizes: the plot shows one batch size (``--batch-size``,
 default the largest in the CSV) and, per dataset, the runs on its largest number of episodes.
@@ -25,6 +28,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from benchmarks.common import (
+    RESULTS_DIR,
     generator_parser,
     markdown_table,
     plot_over_seeds,
@@ -45,6 +49,10 @@ from sb3_gcsl.common.validation import positive_int
 # The table's column of each published method
 PUBLISHED_LABELS = {method: f"OGBench {method} (%)" for method in PUBLISHED_METHODS}
 BEGIN, END = "<!-- ogbench-results:begin -->", "<!-- ogbench-results:end -->"
+SNIPPET_BEGIN, SNIPPET_END = "<!-- ogbench-snippet:begin -->", "<!-- ogbench-snippet:end -->"
+# The variant whose arguments are GCSL.from_demonstrations's defaults (tests/test_offline_defaults.py checks it)
+OFFLINE_DEFAULTS_VARIANT = "time-varying-9bins-future-ema"
+SNIPPET_DATASET = "pointmaze-medium-navigate-v0"
 TASKS = [f"task{task}" for task in range(1, 6)]  # OGBench's 5 evaluation tasks
 
 
@@ -171,6 +179,37 @@ def tables(results: pd.DataFrame) -> str:
     return "\n\n".join([summary, *curves])
 
 
+def snippet_table(snippet: pd.DataFrame, results: pd.DataFrame) -> str:
+    """
+    :param snippet: the rows of ``ogbench_snippet.csv``: the docs snippet's data and budget (a few hundred episodes,
+        a few thousand steps), per variant
+    :param results: the selected rows of ``ogbench.csv`` (:func:`select`)
+    :return: a Markdown table: the overall success (%) at the last step of each snippet variant, then of the offline
+        defaults on the whole dataset at the full budget, mean +- std (seeds)
+    """
+    rows = []
+    full = results[(results["dataset"] == SNIPPET_DATASET) & (results["variant"] == OFFLINE_DEFAULTS_VARIANT)]
+    for runs in [snippet[snippet["variant"] == variant] for variant in dict.fromkeys(snippet["variant"])] + [full]:
+        if runs.empty:
+            continue
+        last = runs[runs["gradient_steps"] == runs["gradient_steps"].max()]
+        variant = last["variant"].iloc[0]
+        rows.append(
+            {
+                "configuration": "offline defaults" if variant == OFFLINE_DEFAULTS_VARIANT else f"`{variant}`",
+                "episodes": f"{last['dataset_episodes'].iloc[0]:,}",
+                "gradient steps": f"{last['gradient_steps'].iloc[0]:,}",
+                "episodes per task": str(last["eval_episodes"].iloc[0]),
+                "overall success (%)": f"{seeds_cell(100 * last['overall'], 1)} ({len(last)})",
+            }
+        )
+    return (
+        f"`{SNIPPET_DATASET}` (regenerated), OGBench's protocol, mean ± std (seeds), machine: "
+        f"{', '.join(sorted({str(machine) for machine in snippet['machine'].dropna()}))}:\n\n"
+        f"{markdown_table(rows, list(rows[0]))}"
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """
     Plot ``ogbench.csv``, write its tables into the docs page and print them.
@@ -179,6 +218,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     """
     parser = generator_parser(__doc__, "ogbench.csv", "ogbench.png", "ogbench.md")
     parser.add_argument("--batch-size", type=positive_int, help="the runs' batch size (default: the largest in the CSV)")
+    parser.add_argument(
+        "--snippet-csv", type=Path, default=RESULTS_DIR / "ogbench_snippet.csv", help="the docs snippet's budget"
+    )
     args = parser.parse_args(argv)
     results = select(pd.read_csv(args.csv), args.batch_size)
     if results.empty:
@@ -186,7 +228,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     plot(results, args.figure)
     text = tables(results)
     write_between_markers(text, args.doc, BEGIN, END)
-    print(text)
+    snippet = snippet_table(pd.read_csv(args.snippet_csv), results)
+    write_between_markers(snippet, args.doc, SNIPPET_BEGIN, SNIPPET_END)
+    print(snippet, text, sep="\n\n")
     print(f"OGBench's published numbers: {PUBLISHED_SOURCE}")
     print(f"Wrote {args.figure} and the tables of {args.doc}")
 

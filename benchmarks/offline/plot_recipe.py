@@ -26,6 +26,7 @@ from benchmarks.common import REPO, RESULTS_DIR, markdown_table, save_figure, se
 
 SCREEN_BEGIN, SCREEN_END = "<!-- recipe-screen:begin -->", "<!-- recipe-screen:end -->"
 COLLAPSE_BEGIN, COLLAPSE_END = "<!-- recipe-collapse:begin -->", "<!-- recipe-collapse:end -->"
+OFFLINE_BEGIN, OFFLINE_END = "<!-- recipe-offline:begin -->", "<!-- recipe-offline:end -->"
 FIGURES = REPO / "docs" / "figures"
 SCREEN_GRADIENT_STEPS = 25_000  # the OGBench runs' budget in the recipe-screen suite (screen_offline.csv)
 
@@ -54,6 +55,8 @@ CONFIGURATIONS: Mapping[str, str] = {
     "screen_wgcsl_sampled": "WGCSL weights, sampled evaluation",
     "wgcsl-5bins": "WGCSL weights, 5 bins",
     "screen_wgcsl_5bins": "WGCSL weights, 5 bins",
+    "screen_gcsl_discount": "discounted relabeling",
+    "offline-defaults": "offline defaults",
 }
 # The short suite's tasks, as (CSV, task column value) -> column header
 TASKS: Mapping[tuple[str, str], str] = {
@@ -198,6 +201,67 @@ def plot_collapse(rows: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
+# The offline suite's rows: a configuration's variant in ogbench.csv and in screen_offline_fetchreach.csv
+OFFLINE_ROWS: Mapping[str, tuple[str, str]] = {
+    "offline defaults": ("time-varying-9bins-future-ema", "offline-defaults"),
+    "online defaults (3 bins)": ("time-varying", "zoo"),
+    "5 bins": ("time-varying-5bins", "5bins"),
+    "Gaussian head": ("gaussian-512", "gaussian"),
+}
+OFFLINE_GRADIENT_STEPS = 50_000  # the offline suite's budgets: OGBench's datasets, FetchReach-v4
+FETCHREACH_GRADIENT_STEPS = 20_000
+FALL_FROM = 25_000  # the collapse target: the final evaluation against the best one from this step on
+
+
+def offline_table(ogbench: pd.DataFrame, fetchreach: pd.DataFrame) -> str:
+    """
+    :param ogbench: the rows of ``ogbench.csv`` (OGBench's datasets at 50,000 gradient steps, batch 256)
+    :param fetchreach: the rows of ``screen_offline_fetchreach.csv`` (FetchReach-v4, 200 controller episodes)
+    :return: the Markdown table of the offline suite: a row per configuration of :data:`OFFLINE_ROWS`, a column per
+        dataset, the overall success (%) at the last step, mean ± std (seeds); a row with the offline defaults'
+        largest fall, over seeds, from their best evaluation from 25,000 steps on to the last one; OGBench's published
+        GCBC and best method
+    """
+    from benchmarks.offline.ogbench_offline import DATASETS, PUBLISHED, published_cell
+
+    largest = ogbench.groupby("dataset")["dataset_episodes"].transform("max")
+    ogbench = ogbench[(ogbench["batch_size"] == 256) & (ogbench["dataset_episodes"] == largest)]
+    columns = [*DATASETS, "FetchReach-v4"]
+    runs = pd.concat(
+        [
+            ogbench.assign(task=ogbench["dataset"], success=100 * ogbench["overall"], steps=ogbench["gradient_steps"]),
+            fetchreach.assign(task=fetchreach["env"], success=100 * fetchreach["success_rate"]),
+        ]
+    )
+    budgets = {**dict.fromkeys(DATASETS, OFFLINE_GRADIENT_STEPS), "FetchReach-v4": FETCHREACH_GRADIENT_STEPS}
+    runs = runs[runs["steps"] <= runs["task"].map(budgets)]
+    rows = []
+    for label, variants in OFFLINE_ROWS.items():
+        row, falls = {"configuration": label}, {"configuration": f"{label}: largest fall after {FALL_FROM // 1000}k"}
+        for task, variant in zip(columns, [variants[0]] * len(DATASETS) + [variants[1]], strict=True):
+            task_runs = runs[(runs["task"] == task) & (runs["variant"] == variant)]
+            last = task_runs[task_runs["steps"] == budgets[task]]
+            row[task] = f"{seeds_cell(last['success'], 1)} ({len(last)})" if len(last) else "-"
+            late = task_runs[task_runs["steps"] >= FALL_FROM]
+            fall = [
+                seed_runs["success"].max() - seed_runs.loc[seed_runs["steps"].idxmax(), "success"]
+                for _, seed_runs in late.groupby("seed")
+                if seed_runs["steps"].max() == budgets[task]
+            ]
+            falls[task] = f"{max(fall):.0f}" if fall else "-"
+        rows.append(row)
+        if label == "offline defaults":
+            rows.append(falls)
+    for method in ("GCBC", "best"):
+        row = {"configuration": f"OGBench's {method} (published; 1M steps, batch 1024)"}
+        for task in DATASETS:
+            best = max(PUBLISHED[task], key=lambda name: PUBLISHED[task][name][0])
+            row[task] = published_cell(task, "GCBC") if method == "GCBC" else f"{published_cell(task, best)} ({best})"
+        row["FetchReach-v4"] = "-"
+        rows.append(row)
+    return markdown_table(rows, ["configuration", *columns])
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """
     Write docs/recipe.md's tables and figures.
@@ -212,6 +276,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     results = final_results(args.results)
     plot_screen(results, args.figures / "recipe_screen.png")
     write_between_markers(screen_table(results), args.doc, SCREEN_BEGIN, SCREEN_END)
+    offline = offline_table(
+        pd.read_csv(args.results / "ogbench.csv"), pd.read_csv(args.results / "screen_offline_fetchreach.csv")
+    )
+    write_between_markers(offline, args.doc, OFFLINE_BEGIN, OFFLINE_END)
     collapse = args.results / "collapse_offline.csv"
     if collapse.exists():
         rows = pd.read_csv(collapse)

@@ -176,6 +176,15 @@ METHODS = {
         Method(
             "screen_wgcsl_sampled", "wgcsl", "WGCSL weights, sampled evaluation", evaluates="screen_wgcsl", deterministic=False
         ),
+        # WGCSL's discounted relabeling weight alone (gamma^h, gamma = 1 - 1/T; its advantage weight and filter off),
+        # with GCSL's update schedule: the policy's loss is GCSL's with replay_buffer_kwargs=dict(relabel_discount=gamma)
+        Method(
+            "screen_gcsl_discount",
+            "wgcsl",
+            "discounted relabeling",
+            "gcsl",
+            (("policy_kwargs", "dict()"), ("advantage_beta", "0.0"), ("best_advantage_percentile", "0.0"), *EVERY_STEP),
+        ),
         Method(
             "screen_wgcsl_5bins",
             "wgcsl",
