@@ -177,7 +177,10 @@ def _recipe_runs() -> tuple[Command, ...]:
 
 
 def _hierarchical_runs() -> tuple[Command, ...]:
-    """:return: HGCSL and the offline defaults on the long-horizon datasets, 3 seeds; HGCSL's k on large-navigate"""
+    """
+    :return: HGCSL and the offline defaults on the long-horizon datasets, 3 seeds; on large-navigate, HGCSL's k and
+        its high level's distribution
+    """
     evaluations = ("--eval-at", "10000", "20000", "25000", "30000", "40000")
     datasets = ("pointmaze-large-navigate-v0", "pointmaze-giant-navigate-v0", "pointmaze-medium-stitch-v0")
     runs: list[Command] = [
@@ -195,7 +198,18 @@ def _hierarchical_runs() -> tuple[Command, ...]:
         for seed in ("0", "1", "2")
     ]
     runs.append(
-        ("ogbench_offline", "--datasets", datasets[0], "--variants", "hgcsl-k10", "hgcsl-k50", "--seeds", "0", *evaluations)
+        (
+            "ogbench_offline",
+            "--datasets",
+            datasets[0],
+            "--variants",
+            "hgcsl-k10",
+            "hgcsl-k50",
+            "hgcsl-mixture",
+            "--seeds",
+            "0",
+            *evaluations,
+        )
     )
     return tuple(runs)
 
@@ -475,7 +489,8 @@ SUITES: dict[str, Suite] = {
     ),
     "hierarchical": Suite(
         "HGCSL against the offline defaults on OGBench's long-horizon datasets (large and giant navigate, medium "
-        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead on large-navigate (docs/ogbench.md)",
+        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead and a mixture high level on "
+        "large-navigate (docs/ogbench.md)",
         runs=_hierarchical_runs(),
         tables=(("plot_ogbench",),),
     ),

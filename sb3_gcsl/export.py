@@ -95,7 +95,7 @@ def export_onnx(model: GCSL | GCSLPolicy, path: str | os.PathLike, opset_version
         raise TypeError(f"export_onnx needs a Dict observation space, got {type(policy.observation_space).__name__}.")
     if importlib.util.find_spec("onnx") is None:
         raise ImportError("export_onnx needs the onnx package: pip install 'sb3-gcsl[onnx]' (or pip install onnx).")
-    if isinstance(policy, HGCSLPolicy) and not policy.has_landmarks:
+    if isinstance(policy, HGCSLPolicy) and not policy.ready:
         raise RuntimeError("An HGCSL policy has subgoals only after training: train (or load a trained model) first.")
     policy = copy.deepcopy(policy).to("cpu")
     policy.set_training_mode(False)

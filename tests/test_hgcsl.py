@@ -11,7 +11,7 @@ from stable_baselines3.common.logger import configure
 import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
 from sb3_gcsl import HGCSL, GCSLReplayBuffer, HGCSLPolicy
 from sb3_gcsl.demonstrations import rollout_episodes
-from sb3_gcsl.hgcsl.policies import farthest_points
+from sb3_gcsl.hgcsl.subgoal_heads import MixtureHead, farthest_points
 
 pytestmark = pytest.mark.filterwarnings("ignore:add_demonstrations mapped")
 SMALL = dict(policy_kwargs=dict(net_arch=[16], n_landmarks=8), batch_size=16, subgoal_steps=3)
@@ -62,15 +62,14 @@ def test_farthest_points_spread_over_the_points_and_nearest_landmarks():
     assert len(np.unique(chosen, axis=0)) == 100  # all of them, each once
     assert len(farthest_points(grid[:3], 10, rng)) == 3
 
-    policy = HGCSL("MultiInputPolicy", "PointGoal-v0", **SMALL).policy
+    head = HGCSL("MultiInputPolicy", "PointGoal-v0", **SMALL).policy.subgoal_head
     points = rng.uniform(-1, 1, size=(500, 2))
-    policy.set_landmarks(points, rng)
-    assert policy.has_landmarks and policy.landmarks.shape == (8, 2)
+    head.set_landmarks(points, rng)
+    assert head.has_landmarks and head.landmarks.shape == (8, 2)
     goals = th.as_tensor(rng.uniform(-1, 1, size=(50, 2)), dtype=th.float32)
-    distances = th.cdist(goals, policy.landmarks)
-    assert th.equal(policy.nearest_landmarks(goals), distances.argmin(dim=1))
+    assert th.equal(head.labels(goals), th.cdist(goals, head.landmarks).argmin(dim=1))
     with pytest.raises(ValueError, match="n_landmarks=8"):
-        policy.set_landmarks(points[:5], rng)
+        head.set_landmarks(points[:5], rng)
 
 
 @pytest.fixture(scope="module")
@@ -87,12 +86,12 @@ def test_offline_training_places_landmarks_and_acts_towards_them(episodes, tmp_p
     with pytest.raises(RuntimeError, match="train before acting"):
         model.predict(obs)
     model.train_offline(20, log_interval=0)
-    landmarks = model.policy.landmarks.clone()
+    landmarks = model.policy.subgoal_head.landmarks.clone()
     reached = np.concatenate([episode["observations"]["achieved_goal"] for episode in episodes])
     assert all(np.isclose(reached, landmark.numpy(), atol=1e-6).all(axis=1).any() for landmark in landmarks)
-    assert th.equal(model.ema_policy.landmarks, landmarks)  # the moving average acts with the same landmarks
+    assert th.equal(model.ema_policy.subgoal_head.landmarks, landmarks)  # the moving average's are the same
     model.train_offline(5, log_interval=0)
-    assert th.equal(model.policy.landmarks, landmarks)  # placed once
+    assert th.equal(model.policy.subgoal_head.landmarks, landmarks)  # placed once
     logged = pd.read_csv(tmp_path / "progress.csv")
     assert {"train/loss", "train/subgoal_loss", "train/subgoal_accuracy"} <= set(logged.columns)
     action, state = model.predict(obs, deterministic=True)
@@ -111,7 +110,7 @@ def test_online_learning_with_a_time_varying_low_level():
     )  # fmt: skip
     assert model.policy.horizon_conditioned and model.policy.max_horizon == 3  # the subgoal's horizon
     model.learn(200)
-    assert model.policy.has_landmarks and model.num_timesteps == 200
+    assert model.policy.ready and model.num_timesteps == 200
     obs_tensor, _ = model.policy.obs_to_tensor(gym.make("PointGoal-v0").reset(seed=0)[0])
     _, horizons = model.policy.towards_subgoals(obs_tensor, deterministic=True)
     assert horizons.tolist() == [3.0]
@@ -127,7 +126,8 @@ def test_save_load_and_onnx_give_the_same_actions(episodes, tmp_path):
     model.train_offline(30, log_interval=0)
     model.save(tmp_path / "model.zip")
     loaded = HGCSL.load(tmp_path / "model.zip")
-    assert loaded.subgoal_steps == 3 and th.equal(loaded.policy.landmarks, model.policy.landmarks)
+    assert loaded.subgoal_steps == 3
+    assert th.equal(loaded.policy.subgoal_head.landmarks, model.policy.subgoal_head.landmarks)
     env = gym.make("PointGoal-v0")
     batch = [env.reset(seed=seed)[0] for seed in range(6)]
     stacked = {key: np.stack([obs[key] for obs in batch]) for key in batch[0]}
@@ -146,3 +146,51 @@ def test_bad_arguments():
             HGCSL("MultiInputPolicy", "PointGoal-v0", subgoal_steps=bad)
     with pytest.raises(ValueError, match="n_landmarks"):
         HGCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(n_landmarks=1))
+
+
+def test_the_mixture_head_density_and_greedy_subgoal():
+    head = MixtureHead(goal_dim=2, n_components=2)
+    achieved = th.tensor([[1.0, 1.0]])
+    # Two components around offsets (+1, 0) and (0, -1) of the achieved goal, the second more likely, std e^0 = 1
+    outputs = th.tensor([[0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0]])
+    subgoal = th.tensor([[2.0, 0.5]])
+    weights = th.softmax(th.tensor([0.0, 2.0]), dim=0)
+    normal = th.distributions.Normal
+    densities = th.stack(
+        [
+            normal(th.tensor([2.0, 1.0]), 1.0).log_prob(subgoal[0]).sum(),
+            normal(th.tensor([1.0, 0.0]), 1.0).log_prob(subgoal[0]).sum(),
+        ]
+    )
+    expected = -th.logsumexp(weights.log() + densities, dim=0)
+    assert th.allclose(head.negative_log_likelihood(outputs, subgoal, achieved), expected.reshape(1))
+    assert th.equal(head.choose(outputs, achieved, deterministic=True), th.tensor([[1.0, 0.0]]))
+    th.manual_seed(0)
+    samples = th.cat([head.choose(outputs, achieved, deterministic=False) for _ in range(4000)])
+    near_first = (th.linalg.vector_norm(samples - th.tensor([2.0, 1.0]), dim=1) < 0.5).float().mean()
+    assert 0.02 < near_first < 0.2  # both modes drawn: the first has weight 0.12, not averaged away
+
+
+def test_the_mixture_head_trains_acts_and_exports(episodes, tmp_path):
+    ort = pytest.importorskip("onnxruntime")
+    from sb3_gcsl import export_onnx
+
+    settings = {**SMALL, "policy_kwargs": dict(net_arch=[16], subgoal_head="mixture", n_components=3)}
+    model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **settings)
+    assert isinstance(model.policy.subgoal_head, MixtureHead) and model.policy.ready  # no landmarks to place
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    model.train_offline(20, log_interval=10)
+    assert "train/subgoal_error" in pd.read_csv(tmp_path / "progress.csv").columns
+    model.save(tmp_path / "model.zip")
+    loaded = HGCSL.load(tmp_path / "model.zip")
+    assert loaded.policy.subgoal_head_name == "mixture" and loaded.policy.n_components == 3
+    env = gym.make("PointGoal-v0")
+    batch = [env.reset(seed=seed)[0] for seed in range(5)]
+    stacked = {key: np.stack([obs[key] for obs in batch]) for key in batch[0]}
+    actions = model.predict(stacked, deterministic=True)[0]
+    assert np.array_equal(loaded.predict(stacked, deterministic=True)[0], actions)
+    export_onnx(model, tmp_path / "model.onnx")
+    session = ort.InferenceSession(str(tmp_path / "model.onnx"))
+    assert np.allclose(session.run(None, {key: stacked[key] for key in model.observation_space.spaces})[0], actions, atol=1e-6)
+    with pytest.raises(ValueError, match="subgoal_head"):
+        HGCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(subgoal_head="flow"))

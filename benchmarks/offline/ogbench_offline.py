@@ -41,8 +41,8 @@ Variants (:data:`VARIANTS`):
   (``GCSL.from_demonstrations``'s arguments, ``sb3_gcsl.common.offline.OFFLINE_DEFAULTS``);
 - ``time-varying-5bins-sampled``: ``time-varying-5bins`` (the same training) evaluated with actions sampled from the
   policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
-- ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead; ``hgcsl-k10``, ``hgcsl-k50``: 10
-  and 50 steps;
+- ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead among 512 landmarks; ``hgcsl-k10``,
+  ``hgcsl-k50``: 10 and 50 steps; ``hgcsl-mixture``: the high level a mixture of 8 Gaussians;
 - ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting
   (``max_command_horizon=200``: the stitch datasets' episodes are 200 steps long, so no longer horizon is learnt).
 
@@ -150,7 +150,12 @@ VARIANTS.update(
     {
         # HGCSL (sb3_gcsl.HGCSL) with the offline defaults and subgoals 25 steps ahead (HIQL's), then 10 and 50
         f"hgcsl{suffix}": (HGCSL, {**with_offline_defaults({}), **settings})
-        for suffix, settings in (("", {}), ("-k10", dict(subgoal_steps=10)), ("-k50", dict(subgoal_steps=50)))
+        for suffix, settings in (
+            ("", {}),
+            ("-k10", dict(subgoal_steps=10)),
+            ("-k50", dict(subgoal_steps=50)),
+            ("-mixture", dict(policy_kwargs=dict(n_bins=9, subgoal_head="mixture"))),
+        )
     }
 )
 # The variants evaluated with actions sampled from the policy (the others with its most likely ones, as OGBench)

@@ -4,7 +4,6 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv
-from torch.nn import functional as F
 
 from sb3_gcsl.gcsl.gcsl import GCSL
 from sb3_gcsl.hgcsl.policies import HGCSLPolicy, MultiInputPolicy
@@ -19,14 +18,15 @@ class HGCSL(GCSL):
     ahead and GCSL's policy to reach it, both trained by relabeled maximum likelihood from the same buffer, with no
     value function. This is HIQL's policy structure (Park et al., NeurIPS 2023) without its value, as the hierarchical
     flow BC of Park et al. 2025 ("Horizon Reduction Makes RL Scalable", ``agents/hgcfbc.py``), with a categorical over
-    landmarks for the high level instead of a flow.
+    landmarks or a mixture of Gaussians for the high level instead of a flow (``HGCSLPolicy``).
 
     Per relabeled pair (s_t, g = s_{t+h}) (``GCSLReplayBuffer.sample_subgoals``):
 
     - the low level maximises log pi(a_t | s_t, s_{t+k} [, k]), k = min(``subgoal_steps``, steps to the episode's end);
-    - the high level maximises log pi_h(w | s_t, g), w the landmark nearest to s_{t+min(subgoal_steps, h)}.
+    - the high level maximises log pi_h(w | s_t, g), w = s_{t+min(subgoal_steps, h)} (``"landmarks"``: its nearest
+      landmark).
 
-    One Adam step on the sum of both losses per gradient step (the levels share no parameter). The landmarks are placed
+    One Adam step on the sum of both losses per gradient step (the levels share no parameter). Landmarks are placed
     at the first gradient step, among ``LANDMARK_CANDIDATES`` goals reached in the buffer, and kept (online training
     keeps the first ones). Acting re-plans the subgoal at every step (``HGCSLPolicy.act``). The low level is
     time-invariant unless ``policy_kwargs=dict(horizon_conditioned=True)``, then conditioned on k (``max_horizon`` =
@@ -37,7 +37,7 @@ class HGCSL(GCSL):
     :param subgoal_steps: steps from a state to its subgoal (HIQL and hierarchical flow BC on point mazes: 25)
     :param _init_setup_model: whether or not to build the network at the creation of the instance
     :param kwargs: GCSL's parameters, by keyword (see ``GCSL``); ``policy_kwargs`` takes ``HGCSLPolicy``'s
-        (``n_landmarks``, ``subgoal_net_arch``, and ``GCSLPolicy``'s)
+        (``subgoal_head``, ``n_landmarks``, ``n_components``, ``subgoal_net_arch``, and ``GCSLPolicy``'s)
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MultiInputPolicy": MultiInputPolicy}
@@ -73,9 +73,10 @@ class HGCSL(GCSL):
         """
         if not self._has_finished_episode():
             return
-        if not self.policy.has_landmarks:
+        head = self.policy.subgoal_head
+        if not self.policy.ready:
             rng = np.random.default_rng(int(np.random.randint(2**31)))
-            self.policy.set_landmarks(self.replay_buffer.sample_achieved_goals(LANDMARK_CANDIDATES), rng)
+            head.set_landmarks(self.replay_buffer.sample_achieved_goals(LANDMARK_CANDIDATES), rng)  # type: ignore[union-attr]
             self._sync_ema_landmarks()
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
@@ -85,25 +86,24 @@ class HGCSL(GCSL):
                 batch_size, self.subgoal_steps, env=self._vec_normalize_env
             )
             loss, low_stats = self._policy_loss(low, low.weights)
-            logits = self.policy.subgoal_logits(high_obs)
-            labels = self.policy.nearest_landmarks(subgoals)
-            subgoal_loss = F.cross_entropy(logits, labels)
+            outputs = self.policy.subgoal_logits(high_obs)
+            achieved, subgoals = high_obs["achieved_goal"].flatten(start_dim=1), subgoals.flatten(start_dim=1)
+            subgoal_loss = head.negative_log_likelihood(outputs, subgoals, achieved).mean()
 
             self.policy.optimizer.zero_grad()
             (loss + subgoal_loss).backward()
             self.policy.optimizer.step()
             self._update_ema()
             with th.no_grad():
-                accuracy = (logits.argmax(dim=1) == labels).float().mean()
-            stats.append(th.cat((low_stats, th.stack((subgoal_loss.detach(), accuracy)))))
+                fit = head.fit_statistic(outputs, subgoals, achieved)
+            stats.append(th.cat((low_stats, th.stack((subgoal_loss.detach(), fit)))))
         self._record_train_stats(gradient_steps, stats)
 
     def _sync_ema_landmarks(self) -> None:
         """Give the moving average (``ema_decay``) the landmarks: buffers are not averaged, and they never change after."""
         if self.ema_policy is not None:
-            self.ema_policy.landmarks.copy_(self.policy.landmarks)
-            self.ema_policy.has_landmarks.copy_(self.policy.has_landmarks)
+            self.ema_policy.subgoal_head.load_state_dict(self.policy.subgoal_head.state_dict())
 
     def _train_stat_names(self) -> tuple[str, ...]:
-        """:return: GCSL's statistics of the low level, then the high level's loss and accuracy"""
-        return (*super()._train_stat_names(), "subgoal_loss", "subgoal_accuracy")
+        """:return: GCSL's statistics of the low level, then the high level's loss and fit (accuracy, or error)"""
+        return (*super()._train_stat_names(), "subgoal_loss", self.policy.subgoal_head.fit_statistic_name)
