@@ -205,7 +205,7 @@ def _hierarchical_runs() -> tuple[Command, ...]:
             "--variants",
             "hgcsl-k10",
             "hgcsl-k50",
-            "hgcsl-mixture",
+            "hgcsl-landmarks",
             "--seeds",
             "0",
             *evaluations,
@@ -489,7 +489,7 @@ SUITES: dict[str, Suite] = {
     ),
     "hierarchical": Suite(
         "HGCSL against the offline defaults on OGBench's long-horizon datasets (large and giant navigate, medium "
-        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead and a mixture high level on "
+        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead and a landmark high level on "
         "large-navigate (docs/ogbench.md)",
         runs=_hierarchical_runs(),
         tables=(("plot_ogbench",),),

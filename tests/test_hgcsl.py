@@ -14,7 +14,7 @@ from sb3_gcsl.demonstrations import rollout_episodes
 from sb3_gcsl.hgcsl.subgoal_heads import MixtureHead, farthest_points
 
 pytestmark = pytest.mark.filterwarnings("ignore:add_demonstrations mapped")
-SMALL = dict(policy_kwargs=dict(net_arch=[16], n_landmarks=8), batch_size=16, subgoal_steps=3)
+SMALL = dict(policy_kwargs=dict(net_arch=[16], subgoal_head="landmarks", n_landmarks=8), batch_size=16, subgoal_steps=3)
 
 
 def labeled(episode_id: int, length: int) -> dict[str, np.ndarray]:
@@ -175,7 +175,7 @@ def test_the_mixture_head_trains_acts_and_exports(episodes, tmp_path):
     ort = pytest.importorskip("onnxruntime")
     from sb3_gcsl import export_onnx
 
-    settings = {**SMALL, "policy_kwargs": dict(net_arch=[16], subgoal_head="mixture", n_components=3)}
+    settings = {**SMALL, "policy_kwargs": dict(net_arch=[16], n_components=3)}  # the default head: a mixture
     model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **settings)
     assert isinstance(model.policy.subgoal_head, MixtureHead) and model.policy.ready  # no landmarks to place
     model.set_logger(configure(str(tmp_path), ["csv"]))

@@ -41,8 +41,8 @@ Variants (:data:`VARIANTS`):
   (``GCSL.from_demonstrations``'s arguments, ``sb3_gcsl.common.offline.OFFLINE_DEFAULTS``);
 - ``time-varying-5bins-sampled``: ``time-varying-5bins`` (the same training) evaluated with actions sampled from the
   policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
-- ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead among 512 landmarks; ``hgcsl-k10``,
-  ``hgcsl-k50``: 10 and 50 steps; ``hgcsl-mixture``: the high level a mixture of 8 Gaussians;
+- ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead from a mixture of 8 Gaussians;
+  ``hgcsl-k10``, ``hgcsl-k50``: 10 and 50 steps; ``hgcsl-landmarks``: the high level a categorical over 512 landmarks;
 - ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting
   (``max_command_horizon=200``: the stitch datasets' episodes are 200 steps long, so no longer horizon is learnt).
 
@@ -154,7 +154,7 @@ VARIANTS.update(
             ("", {}),
             ("-k10", dict(subgoal_steps=10)),
             ("-k50", dict(subgoal_steps=50)),
-            ("-mixture", dict(policy_kwargs=dict(n_bins=9, subgoal_head="mixture"))),
+            ("-landmarks", dict(policy_kwargs=dict(n_bins=9, subgoal_head="landmarks"))),
         )
     }
 )

@@ -17,14 +17,13 @@ class HGCSL(GCSL):
     Hierarchical Goal-Conditioned Supervised Learning: GCSL with a high level that proposes a subgoal ``subgoal_steps``
     ahead and GCSL's policy to reach it, both trained by relabeled maximum likelihood from the same buffer, with no
     value function. This is HIQL's policy structure (Park et al., NeurIPS 2023) without its value, as the hierarchical
-    flow BC of Park et al. 2025 ("Horizon Reduction Makes RL Scalable", ``agents/hgcfbc.py``), with a categorical over
-    landmarks or a mixture of Gaussians for the high level instead of a flow (``HGCSLPolicy``).
+    flow BC of Park et al. 2025 ("Horizon Reduction Makes RL Scalable", ``agents/hgcfbc.py``), with a mixture of
+    Gaussians or a categorical over landmarks for the high level instead of a flow (``HGCSLPolicy``).
 
     Per relabeled pair (s_t, g = s_{t+h}) (``GCSLReplayBuffer.sample_subgoals``):
 
     - the low level maximises log pi(a_t | s_t, s_{t+k} [, k]), k = min(``subgoal_steps``, steps to the episode's end);
-    - the high level maximises log pi_h(w | s_t, g), w = s_{t+min(subgoal_steps, h)} (``"landmarks"``: its nearest
-      landmark).
+    - the high level maximises log pi_h(w | s_t, g), w = s_{t+min(subgoal_steps, h)} (with landmarks: its nearest).
 
     One Adam step on the sum of both losses per gradient step (the levels share no parameter). Landmarks are placed
     at the first gradient step, among ``LANDMARK_CANDIDATES`` goals reached in the buffer, and kept (online training

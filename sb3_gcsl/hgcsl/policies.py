@@ -17,9 +17,9 @@ from sb3_gcsl.hgcsl.subgoal_heads import SUBGOAL_HEADS, LandmarkHead, MixtureHea
 class HGCSLPolicy(GCSLPolicy):
     """
     A two-level goal-conditioned policy for ``sb3_gcsl.HGCSL``. The high level pi_h(w | s, g) is a distribution over
-    subgoals (``sb3_gcsl.hgcsl.subgoal_heads``) that can put its mass on several distinct subgoals: a categorical over
-    ``n_landmarks`` landmarks, goals spread over those the data reached (``"landmarks"``, the default), or a mixture of
-    ``n_components`` Gaussians around the current achieved goal (``"mixture"``). The low level is ``GCSLPolicy``'s
+    subgoals (``sb3_gcsl.hgcsl.subgoal_heads``) that can put its mass on several distinct subgoals: a mixture of
+    ``n_components`` Gaussians around the current achieved goal (``"mixture"``, the default), or a categorical over
+    ``n_landmarks`` landmarks, goals spread over those the data reached (``"landmarks"``). The low level is ``GCSLPolicy``'s
     network, pi(a | s, w [, k]), commanded the chosen subgoal as its goal (with ``horizon_conditioned``, k =
     ``subgoal_steps``). Acting re-plans the subgoal at every step.
 
@@ -32,7 +32,7 @@ class HGCSLPolicy(GCSLPolicy):
     :param lr_schedule: learning rate schedule (only its initial value is used to build the optimizer)
     :param args: ``GCSLPolicy``'s other positional arguments
     :param subgoal_steps: steps from a state to its subgoal (k; HIQL on point mazes: 25)
-    :param subgoal_head: the high level's distribution, ``"landmarks"`` or ``"mixture"``
+    :param subgoal_head: the high level's distribution, ``"mixture"`` or ``"landmarks"``
     :param n_landmarks: number of landmarks (``"landmarks"``)
     :param n_components: number of Gaussians (``"mixture"``)
     :param subgoal_net_arch: hidden layer sizes of the high level's MLP; None: the policy's ``net_arch``
@@ -46,7 +46,7 @@ class HGCSLPolicy(GCSLPolicy):
         lr_schedule: Schedule,
         *args: Any,
         subgoal_steps: int = 25,
-        subgoal_head: str = "landmarks",
+        subgoal_head: str = "mixture",
         n_landmarks: int = 512,
         n_components: int = 8,
         subgoal_net_arch: list[int] | None = None,
