@@ -194,3 +194,27 @@ def test_the_mixture_head_trains_acts_and_exports(episodes, tmp_path):
     assert np.allclose(session.run(None, {key: stacked[key] for key in model.observation_space.spaces})[0], actions, atol=1e-6)
     with pytest.raises(ValueError, match="subgoal_head"):
         HGCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(subgoal_head="flow"))
+
+
+@pytest.mark.slow
+def test_hgcsl_learns_an_ogbench_maze(tmp_path):
+    """
+    ``HGCSL.from_demonstrations`` with no other argument (the offline defaults, subgoals 25 steps ahead from a
+    mixture of Gaussians) on 100 episodes of pointmaze-medium-navigate (OGBench's procedure, seed 0), 5,000 gradient
+    steps, OGBench's protocol with 5 episodes per task. Measured with this test's code, seeds 0-2: 0.40, 0.24, 0.32
+    (with 512 landmarks instead: 0.16, 0.04, 0.04). The zero action reaches none of the 5 tasks' goals. The threshold
+    0.15 keeps a margin under the worst seed. About a minute of one CPU core.
+    """
+    from sb3_gcsl.envs.ogbench import evaluate_ogbench, generate_dataset, load_ogbench_dataset, make_ogbench_env
+
+    name = "pointmaze-medium-navigate-v0"
+    path = generate_dataset(name, tmp_path / f"{name}.npz", num_episodes=100, seed=0)
+    env = make_ogbench_env(name)
+    threads = th.get_num_threads()
+    th.set_num_threads(1)  # as measured
+    try:
+        model = HGCSL.from_demonstrations("MultiInputPolicy", env, load_ogbench_dataset(path, env=env), seed=0)
+        model.train_offline(5_000, log_interval=0)
+        assert evaluate_ogbench(model, name, episodes_per_task=5, seed=1000)["overall"] >= 0.15
+    finally:
+        th.set_num_threads(threads)
