@@ -146,7 +146,7 @@ def _screen_runs() -> tuple[Command, ...]:
 
 
 # The online finalists for the defaults (figure3's rows), on the full suite with 3 seeds
-RECIPE_FINALISTS = ("screen_gcsl", "screen_wgcsl", "screen_gcsl_discount")
+RECIPE_FINALISTS = ("screen_gcsl", "screen_wgcsl", "screen_gcsl_discount_auto")
 # The full online suite: (budget, evaluation frequency, envs)
 RECIPE_ONLINE = (
     ("100000", "10000", ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0", "PointMaze_UMaze-v3")),

@@ -186,3 +186,11 @@ def test_acting_commands_at_most_max_command_horizon(tmp_path):
 def test_max_command_horizon_is_checked(value, error):
     with pytest.raises(error, match="max_command_horizon"):
         GCSL("MultiInputPolicy", gym.make("PointGoal-v0"), policy_kwargs=dict(max_command_horizon=value))
+
+
+def test_relabel_discount_auto_is_wgcsls_gamma():
+    """``relabel_discount="auto"``: 1 - 1/T from the env's time limit (PointGoal-v0: 20 steps), saved resolved."""
+    model = GCSL("MultiInputPolicy", "PointGoal-v0", replay_buffer_kwargs=dict(relabel_discount="auto"))
+    assert model.replay_buffer.relabel_discount == pytest.approx(0.95)
+    assert model.replay_buffer_kwargs["relabel_discount"] == pytest.approx(0.95)
+    assert GCSL("MultiInputPolicy", "PointGoal-v0").replay_buffer.relabel_discount is None

@@ -56,6 +56,7 @@ CONFIGURATIONS: Mapping[str, str] = {
     "wgcsl-5bins": "WGCSL weights, 5 bins",
     "screen_wgcsl_5bins": "WGCSL weights, 5 bins",
     "screen_gcsl_discount": "discounted relabeling",
+    "screen_gcsl_discount_auto": "discounted relabeling",
     "offline-defaults": "offline defaults",
 }
 # The short suite's tasks, as (CSV, task column value) -> column header

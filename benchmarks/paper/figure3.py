@@ -185,6 +185,14 @@ METHODS = {
             "gcsl",
             (("policy_kwargs", "dict()"), ("advantage_beta", "0.0"), ("best_advantage_percentile", "0.0"), *EVERY_STEP),
         ),
+        # The same weight in GCSL itself, with no value network (the recipe suite's finalist)
+        Method(
+            "screen_gcsl_discount_auto",
+            "gcsl",
+            "discounted relabeling (GCSL)",
+            "gcsl",
+            (("policy_kwargs", "dict()"), ("replay_buffer_kwargs", "dict(relabel_discount='auto')")),
+        ),
         Method(
             "screen_wgcsl_5bins",
             "wgcsl",

@@ -88,8 +88,9 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
         gradient step with this decay (e.g. 0.999; 0 keeps none): ``predict`` (evaluation, the zoo's ``enjoy``) and
         ``export_onnx`` then act with the averaged weights, rollouts with the trained ones, as TD3 with its actor
     :param replay_buffer_class: ``GCSLReplayBuffer`` or a subclass
-    :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``). Unless it
-        sets ``achieved_goal_key``, an env with an ``achieved_goal_key`` attribute (the image envs of
+    :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``;
+        ``relabel_discount="auto"`` is WGCSL's gamma, 1 - 1/T, T the env's time limit). Unless it sets
+        ``achieved_goal_key``, an env with an ``achieved_goal_key`` attribute (the image envs of
         :mod:`sb3_gcsl.envs.image`: ``"observation"``) gives it, so that each image is stored once
     :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``n_bins``, ``discretization``,
         ``horizon_conditioned``, ``max_horizon``, ...). Unless given, ``max_horizon`` is the env's time limit, so
@@ -188,6 +189,8 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
                 )
             skip_duplicate_image(self.env, self.observation_space, self.replay_buffer_kwargs, self.policy_kwargs)
         self._resolve_horizon_input()
+        if self.replay_buffer_kwargs.get("relabel_discount") == "auto":  # WGCSL's gamma: 1 - 1/T
+            self.replay_buffer_kwargs["relabel_discount"] = 1.0 - 1.0 / (self.horizon or DEFAULT_HORIZON)
         if _init_setup_model:
             self._setup_model()
 
