@@ -218,3 +218,24 @@ def test_hgcsl_learns_an_ogbench_maze(tmp_path):
         assert evaluate_ogbench(model, name, episodes_per_task=5, seed=1000)["overall"] >= 0.15
     finally:
         th.set_num_threads(threads)
+
+
+@pytest.mark.slow
+def test_rl_zoo3_train_and_enjoy(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    conf = Path(__file__).resolve().parents[1] / "zoo_hyperparams" / "hgcsl.yml"
+    env_args = ["--env", "GoalFourRooms-v0", "--gym-packages", "sb3_gcsl.envs", "--num-threads", "1"]
+    commands = [
+        ["-m", "rl_zoo3.train", "--algo", "hgcsl", *env_args, "-conf", str(conf), "-n", "200", "--seed", "0",
+         "--eval-freq", "-1", "-params", "learning_starts:100", "random_exploration_steps:150"],
+        ["-m", "rl_zoo3.enjoy", "--algo", "hgcsl", *env_args, "-f", "logs/", "--no-render", "-n", "100"],
+    ]  # fmt: skip
+    for command in commands:
+        result = subprocess.run([sys.executable, *command], cwd=tmp_path, capture_output=True, text=True, timeout=240)
+        assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    model = HGCSL.load(tmp_path / "logs" / "hgcsl" / "GoalFourRooms-v0_1" / "GoalFourRooms-v0.zip")
+    assert model.subgoal_steps == 10 and model.policy.ready
+    assert "Success rate:" in result.stdout

@@ -17,25 +17,27 @@ from types import ModuleType
 from typing import Any
 
 # The --algo names this hook adds
-ZOO_ALGOS = ("gcsl", "wgcsl")
+ZOO_ALGOS = ("gcsl", "wgcsl", "hgcsl")
 
 
 def _register_algorithm(utils: ModuleType) -> None:
     """
-    Add ``gcsl`` and ``wgcsl`` to ``rl_zoo3.utils.ALGOS`` (the dict ``train``, ``enjoy`` and ``exp_manager`` share).
+    Add ``gcsl``, ``wgcsl`` and ``hgcsl`` to ``rl_zoo3.utils.ALGOS`` (the dict ``train``, ``enjoy`` and ``exp_manager`` share).
 
     :param utils: the freshly executed ``rl_zoo3.utils``
     """
-    from sb3_gcsl import GCSL, WGCSL
+    from sb3_gcsl import GCSL, HGCSL, WGCSL
 
     utils.ALGOS["gcsl"] = GCSL
     utils.ALGOS["wgcsl"] = WGCSL
+    utils.ALGOS["hgcsl"] = HGCSL
 
 
 def _register_sampler(hyperparams_opt: ModuleType) -> None:
     """
-    Add the GCSL sampler (``-optimize``) and converter (``--trial-id``) to ``rl_zoo3.hyperparams_opt``, for ``gcsl``
-    and ``wgcsl`` (it samples GCSL's hyperparameters, which WGCSL shares; WGCSL's own keep their defaults).
+    Add the GCSL sampler (``-optimize``) and converter (``--trial-id``) to ``rl_zoo3.hyperparams_opt``, for every
+    algorithm of :data:`ZOO_ALGOS` (it samples GCSL's hyperparameters, which WGCSL and HGCSL share; their own keep
+    their defaults).
 
     :param hyperparams_opt: the freshly executed ``rl_zoo3.hyperparams_opt``
     """
@@ -55,7 +57,7 @@ class _TrialIndex(int):
 
 def _register_trial_zero(exp_manager: ModuleType) -> None:
     """
-    Make ``--trial-id 0`` load trial 0 for ``--algo gcsl`` (and ``wgcsl``). rl_zoo3 2.9.2 loads a stored trial only
+    Make ``--trial-id 0`` load trial 0 for ``--algo gcsl`` (and ``wgcsl``, ``hgcsl``). rl_zoo3 2.9.2 loads a stored trial only
     ``if self.storage and self.study_name and self.trial_id``, which skips trial 0 without a word; after
     ``ExperimentManager.__init__``, a ``trial_id`` of 0 becomes a :class:`_TrialIndex` 0, which is true.
     Other algorithms keep rl_zoo3's behaviour.
