@@ -12,6 +12,7 @@ import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
 from sb3_gcsl import HGCSL, GCSLReplayBuffer, HGCSLPolicy
 from sb3_gcsl.demonstrations import rollout_episodes
 from sb3_gcsl.hgcsl.subgoal_heads import MixtureHead, farthest_points
+from tests.ogbench_runs import medium_maze_success
 
 pytestmark = pytest.mark.filterwarnings("ignore:add_demonstrations mapped")
 SMALL = dict(policy_kwargs=dict(net_arch=[16], subgoal_head="landmarks", n_landmarks=8), batch_size=16, subgoal_steps=3)
@@ -199,25 +200,12 @@ def test_the_mixture_head_trains_acts_and_exports(episodes, tmp_path):
 @pytest.mark.slow
 def test_hgcsl_learns_an_ogbench_maze(tmp_path):
     """
-    ``HGCSL.from_demonstrations`` with no other argument (the offline defaults, subgoals 25 steps ahead from a
-    mixture of Gaussians) on 100 episodes of pointmaze-medium-navigate (OGBench's procedure, seed 0), 5,000 gradient
-    steps, OGBench's protocol with 5 episodes per task. Measured with this test's code, seeds 0-2: 0.40, 0.24, 0.32
-    (with 512 landmarks instead: 0.16, 0.04, 0.04). The zero action reaches none of the 5 tasks' goals. The threshold
-    0.15 keeps a margin under the worst seed. About a minute of one CPU core.
+    ``tests/ogbench_runs.py``'s run with HGCSL (the offline defaults, subgoals 25 steps ahead from a mixture of
+    Gaussians): 100 episodes of pointmaze-medium-navigate, 5,000 gradient steps. Measured with this test's code,
+    seeds 0-2: 0.40, 0.24, 0.32 (with 512 landmarks instead: 0.16, 0.04, 0.04). The zero action reaches none of the
+    5 tasks' goals. The threshold 0.15 keeps a margin under the worst seed.
     """
-    from sb3_gcsl.envs.ogbench import evaluate_ogbench, generate_dataset, load_ogbench_dataset, make_ogbench_env
-
-    name = "pointmaze-medium-navigate-v0"
-    path = generate_dataset(name, tmp_path / f"{name}.npz", num_episodes=100, seed=0)
-    env = make_ogbench_env(name)
-    threads = th.get_num_threads()
-    th.set_num_threads(1)  # as measured
-    try:
-        model = HGCSL.from_demonstrations("MultiInputPolicy", env, load_ogbench_dataset(path, env=env), seed=0)
-        model.train_offline(5_000, log_interval=0)
-        assert evaluate_ogbench(model, name, episodes_per_task=5, seed=1000)["overall"] >= 0.15
-    finally:
-        th.set_num_threads(threads)
+    assert medium_maze_success(HGCSL, tmp_path) >= 0.15
 
 
 @pytest.mark.slow

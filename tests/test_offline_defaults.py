@@ -12,6 +12,7 @@ from sb3_gcsl import GCSL, WGCSL
 from sb3_gcsl.common.offline import OFFLINE_DEFAULTS, with_offline_defaults
 from sb3_gcsl.demonstrations import rollout_episodes
 from sb3_gcsl.presets import get_preset
+from tests.ogbench_runs import medium_maze_success
 
 SMALL = dict(policy_kwargs=dict(net_arch=[16]), batch_size=16)
 pytestmark = pytest.mark.filterwarnings("ignore:add_demonstrations mapped")
@@ -144,22 +145,9 @@ def test_bad_sources_get_the_add_demonstrations_errors(episodes):
 @pytest.mark.slow
 def test_the_offline_defaults_learn_an_ogbench_maze(tmp_path):
     """
-    docs/ogbench.md's snippet, seeded: ``GCSL.from_demonstrations`` with no other argument on 100 episodes of
-    pointmaze-medium-navigate (OGBench's procedure, seed 0), 5,000 gradient steps, OGBench's protocol with 5 episodes
-    per task. Measured with this test's code, seeds 0-2: 0.40, 0.56, 0.60; the online defaults on the same data and
-    budget: 0.12, 0.00, 0.08. The zero action reaches none of the 5 tasks' goals. The threshold 0.25 keeps a
-    margin under the worst seed. About a minute of one CPU core.
+    docs/ogbench.md's snippet, seeded (``tests/ogbench_runs.py``): the offline defaults, 100 episodes of
+    pointmaze-medium-navigate, 5,000 gradient steps. Measured with this test's code, seeds 0-2: 0.40, 0.56, 0.60;
+    the online defaults on the same data and budget: 0.12, 0.00, 0.08. The zero action reaches none of the 5 tasks'
+    goals. The threshold 0.25 keeps a margin under the worst seed.
     """
-    from sb3_gcsl.envs.ogbench import evaluate_ogbench, generate_dataset, load_ogbench_dataset, make_ogbench_env
-
-    name = "pointmaze-medium-navigate-v0"
-    path = generate_dataset(name, tmp_path / f"{name}.npz", num_episodes=100, seed=0)
-    env = make_ogbench_env(name)
-    threads = th.get_num_threads()
-    th.set_num_threads(1)  # as measured
-    try:
-        model = GCSL.from_demonstrations("MultiInputPolicy", env, load_ogbench_dataset(path, env=env), seed=0)
-        model.train_offline(5_000, log_interval=0)
-        assert evaluate_ogbench(model, name, episodes_per_task=5, seed=1000)["overall"] >= 0.25
-    finally:
-        th.set_num_threads(threads)
+    assert medium_maze_success(GCSL, tmp_path) >= 0.25
