@@ -24,6 +24,8 @@ def between(path: Path, begin: str, end: str) -> str:
 def test_ogbench_tables_are_the_csv():
     results = plot_ogbench.select(pd.read_csv(RESULTS_DIR / "ogbench.csv"))
     assert plot_ogbench.tables(results) == between(DOCS / "ogbench.md", plot_ogbench.BEGIN, plot_ogbench.END)
+    snippet = plot_ogbench.snippet_table(pd.read_csv(RESULTS_DIR / "ogbench_snippet.csv"), results)
+    assert snippet == between(DOCS / "ogbench.md", plot_ogbench.SNIPPET_BEGIN, plot_ogbench.SNIPPET_END)
 
 
 def test_robotics_tables_are_the_csv():

@@ -13,6 +13,7 @@ from sb3_gcsl import HGCSL, GCSLReplayBuffer, HGCSLPolicy
 from sb3_gcsl.demonstrations import rollout_episodes
 from sb3_gcsl.hgcsl.subgoal_heads import MixtureHead, farthest_points
 from tests.ogbench_runs import medium_maze_success
+from tests.zoo_runs import train_and_enjoy
 
 pytestmark = pytest.mark.filterwarnings("ignore:add_demonstrations mapped")
 SMALL = dict(policy_kwargs=dict(net_arch=[16], subgoal_head="landmarks", n_landmarks=8), batch_size=16, subgoal_steps=3)
@@ -117,28 +118,41 @@ def test_online_learning_with_a_time_varying_low_level():
     assert horizons.tolist() == [3.0]
 
 
-def test_save_load_and_onnx_give_the_same_actions(episodes, tmp_path):
+def check_saved_and_exported_actions(model: HGCSL, folder) -> HGCSL:
+    """
+    Save, load and export ``model``: the loaded model and the ONNX graph (its inputs the observation keys alone) give
+    its greedy actions on a batch of 6 observations.
+
+    :return: the loaded model
+    """
     ort = pytest.importorskip("onnxruntime")
+    from sb3_gcsl import export_onnx
+
+    model.save(folder / "model.zip")
+    loaded = HGCSL.load(folder / "model.zip")
+    env = gym.make("PointGoal-v0")
+    batch = [env.reset(seed=seed)[0] for seed in range(6)]
+    stacked = {key: np.stack([obs[key] for obs in batch]) for key in batch[0]}
+    actions = model.predict(stacked, deterministic=True)[0]
+    assert np.array_equal(loaded.predict(stacked, deterministic=True)[0], actions)
+    export_onnx(model, folder / "model.onnx")
+    session = ort.InferenceSession(str(folder / "model.onnx"))
+    keys = list(model.observation_space.spaces)
+    assert [node.name for node in session.get_inputs()] == keys  # no horizon input
+    assert np.allclose(session.run(None, {key: stacked[key] for key in keys})[0], actions, atol=1e-6)
+    return loaded
+
+
+def test_save_load_and_onnx_give_the_same_actions(episodes, tmp_path):
     from sb3_gcsl import export_onnx
 
     model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **SMALL)
     with pytest.raises(RuntimeError, match="only after training"):
         export_onnx(model, tmp_path / "untrained.onnx")
     model.train_offline(30, log_interval=0)
-    model.save(tmp_path / "model.zip")
-    loaded = HGCSL.load(tmp_path / "model.zip")
+    loaded = check_saved_and_exported_actions(model, tmp_path)
     assert loaded.subgoal_steps == 3
     assert th.equal(loaded.policy.subgoal_head.landmarks, model.policy.subgoal_head.landmarks)
-    env = gym.make("PointGoal-v0")
-    batch = [env.reset(seed=seed)[0] for seed in range(6)]
-    stacked = {key: np.stack([obs[key] for obs in batch]) for key in batch[0]}
-    actions = model.predict(stacked, deterministic=True)[0]
-    assert np.array_equal(loaded.predict(stacked, deterministic=True)[0], actions)
-    export_onnx(model, tmp_path / "model.onnx")
-    session = ort.InferenceSession(str(tmp_path / "model.onnx"))
-    assert [node.name for node in session.get_inputs()] == list(model.observation_space.spaces)  # no horizon input
-    onnx_actions = session.run(None, {key: stacked[key] for key in model.observation_space.spaces})[0]
-    assert np.allclose(onnx_actions, actions, atol=1e-6)
 
 
 def test_bad_arguments():
@@ -173,26 +187,14 @@ def test_the_mixture_head_density_and_greedy_subgoal():
 
 
 def test_the_mixture_head_trains_acts_and_exports(episodes, tmp_path):
-    ort = pytest.importorskip("onnxruntime")
-    from sb3_gcsl import export_onnx
-
     settings = {**SMALL, "policy_kwargs": dict(net_arch=[16], n_components=3)}  # the default head: a mixture
     model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **settings)
     assert isinstance(model.policy.subgoal_head, MixtureHead) and model.policy.ready  # no landmarks to place
     model.set_logger(configure(str(tmp_path), ["csv"]))
     model.train_offline(20, log_interval=10)
     assert "train/subgoal_error" in pd.read_csv(tmp_path / "progress.csv").columns
-    model.save(tmp_path / "model.zip")
-    loaded = HGCSL.load(tmp_path / "model.zip")
+    loaded = check_saved_and_exported_actions(model, tmp_path)
     assert loaded.policy.subgoal_head_name == "mixture" and loaded.policy.n_components == 3
-    env = gym.make("PointGoal-v0")
-    batch = [env.reset(seed=seed)[0] for seed in range(5)]
-    stacked = {key: np.stack([obs[key] for obs in batch]) for key in batch[0]}
-    actions = model.predict(stacked, deterministic=True)[0]
-    assert np.array_equal(loaded.predict(stacked, deterministic=True)[0], actions)
-    export_onnx(model, tmp_path / "model.onnx")
-    session = ort.InferenceSession(str(tmp_path / "model.onnx"))
-    assert np.allclose(session.run(None, {key: stacked[key] for key in model.observation_space.spaces})[0], actions, atol=1e-6)
     with pytest.raises(ValueError, match="subgoal_head"):
         HGCSL("MultiInputPolicy", "PointGoal-v0", policy_kwargs=dict(subgoal_head="flow"))
 
@@ -210,20 +212,5 @@ def test_hgcsl_learns_an_ogbench_maze(tmp_path):
 
 @pytest.mark.slow
 def test_rl_zoo3_train_and_enjoy(tmp_path):
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    conf = Path(__file__).resolve().parents[1] / "zoo_hyperparams" / "hgcsl.yml"
-    env_args = ["--env", "GoalFourRooms-v0", "--gym-packages", "sb3_gcsl.envs", "--num-threads", "1"]
-    commands = [
-        ["-m", "rl_zoo3.train", "--algo", "hgcsl", *env_args, "-conf", str(conf), "-n", "200", "--seed", "0",
-         "--eval-freq", "-1", "-params", "learning_starts:100", "random_exploration_steps:150"],
-        ["-m", "rl_zoo3.enjoy", "--algo", "hgcsl", *env_args, "-f", "logs/", "--no-render", "-n", "100"],
-    ]  # fmt: skip
-    for command in commands:
-        result = subprocess.run([sys.executable, *command], cwd=tmp_path, capture_output=True, text=True, timeout=240)
-        assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    model = HGCSL.load(tmp_path / "logs" / "hgcsl" / "GoalFourRooms-v0_1" / "GoalFourRooms-v0.zip")
-    assert model.subgoal_steps == 10 and model.policy.ready
-    assert "Success rate:" in result.stdout
+    model = HGCSL.load(train_and_enjoy("hgcsl", tmp_path))
+    assert model.subgoal_steps == 10 and model.policy.ready  # hgcsl.yml's entry

@@ -18,6 +18,7 @@ import sb3_gcsl.envs  # noqa: F401  (registers GoalFourRooms-v0)
 from sb3_gcsl import GCSL, WGCSL, GCSLReplayBuffer, WGCSLPolicy
 from sb3_gcsl.wgcsl.wgcsl import _AdvantageQueue
 from tests.goal_envs import small_gcsl_kwargs
+from tests.zoo_runs import train_and_enjoy
 
 CONF = Path(__file__).resolve().parents[1] / "zoo_hyperparams" / "wgcsl.yml"
 
@@ -192,17 +193,7 @@ def test_runs(make_env):
 
 @pytest.mark.slow
 def test_rl_zoo3_train_and_enjoy(tmp_path):
-    env_args = ["--env", "GoalFourRooms-v0", "--gym-packages", "sb3_gcsl.envs", "--num-threads", "1"]
-    commands = [
-        ["-m", "rl_zoo3.train", "--algo", "wgcsl", *env_args, "-conf", str(CONF), "-n", "200", "--seed", "0",
-         "--eval-freq", "-1", "-params", "learning_starts:100", "random_exploration_steps:150"],
-        ["-m", "rl_zoo3.enjoy", "--algo", "wgcsl", *env_args, "-f", "logs/", "--no-render", "-n", "100"],
-    ]  # fmt: skip
-    for command in commands:
-        result = subprocess.run([sys.executable, *command], cwd=tmp_path, capture_output=True, text=True, timeout=240)
-        assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    assert (tmp_path / "logs" / "wgcsl" / "GoalFourRooms-v0_1" / "GoalFourRooms-v0.zip").is_file()
-    assert "Success rate:" in result.stdout
+    assert train_and_enjoy("wgcsl", tmp_path).is_file()
 
 
 def test_the_point_maze_entry_takes_a_gradient_step_every_2_env_steps(tmp_path):
