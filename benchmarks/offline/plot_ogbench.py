@@ -53,6 +53,7 @@ SNIPPET_BEGIN, SNIPPET_END = "<!-- ogbench-snippet:begin -->", "<!-- ogbench-sni
 # The variant whose arguments are GCSL.from_demonstrations's defaults (tests/test_offline_defaults.py checks it)
 OFFLINE_DEFAULTS_VARIANT = "time-varying-9bins-future-ema"
 SNIPPET_DATASET = "pointmaze-medium-navigate-v0"
+SNIPPET_LABELS = {OFFLINE_DEFAULTS_VARIANT: "offline defaults", "time-varying": "online defaults"}
 TASKS = [f"task{task}" for task in range(1, 6)]  # OGBench's 5 evaluation tasks
 
 
@@ -196,7 +197,7 @@ def snippet_table(snippet: pd.DataFrame, results: pd.DataFrame) -> str:
         variant = last["variant"].iloc[0]
         rows.append(
             {
-                "configuration": "offline defaults" if variant == OFFLINE_DEFAULTS_VARIANT else f"`{variant}`",
+                "configuration": SNIPPET_LABELS.get(variant, f"`{variant}`"),
                 "episodes": f"{last['dataset_episodes'].iloc[0]:,}",
                 "gradient steps": f"{last['gradient_steps'].iloc[0]:,}",
                 "episodes per task": str(last["eval_episodes"].iloc[0]),
