@@ -155,6 +155,14 @@ def test_save_load_and_onnx_give_the_same_actions(episodes, tmp_path):
     assert th.equal(loaded.policy.subgoal_head.landmarks, model.policy.subgoal_head.landmarks)
 
 
+def test_a_gaussian_low_level(episodes, tmp_path):
+    settings = {**SMALL, "policy_kwargs": dict(net_arch=[16], action_head="gaussian")}
+    model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **settings)
+    assert model.policy.discretizer is None
+    model.train_offline(20, log_interval=0)
+    check_saved_and_exported_actions(model, tmp_path)
+
+
 def test_bad_arguments():
     for bad, error in ((0, ValueError), (2.5, TypeError)):
         with pytest.raises(error, match="subgoal_steps"):
