@@ -211,6 +211,10 @@ def _hierarchical_runs() -> tuple[Command, ...]:
             *evaluations,
         )
     )
+    # Where the subgoals go and how often the low level reaches them (reads the runs' 50,000-step checkpoints)
+    diagnose = ("subgoal_diagnostics", "--datasets")
+    runs.append((*diagnose, *datasets, "--variants", "hgcsl", "--seeds", "0", "1", "2"))
+    runs.append((*diagnose, datasets[0], "--variants", "hgcsl-k10", "hgcsl-k50", "hgcsl-landmarks"))
     return tuple(runs)
 
 

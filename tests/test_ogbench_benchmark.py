@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import torch as th
@@ -146,3 +147,34 @@ def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], 
     assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "\nold\n" not in text
     assert "| dataset | steps | gcsl-paper |" in text and "| variant | seeds | 5 steps | 10 steps |" in text
     assert "| `gcsl-paper` | 1 | " in text
+
+
+def test_subgoal_diagnostics_of_a_tiny_hgcsl_run(tmp_path, monkeypatch):
+    """subgoal_diagnostics reads an HGCSL run's checkpoint and writes one row of subgoal statistics."""
+    from benchmarks.offline import subgoal_diagnostics
+
+    short_evaluations(monkeypatch)
+    generate = ogbench_envs.generate_dataset
+    monkeypatch.setattr(ogbench_envs, "generate_dataset", functools.partial(generate, max_episode_steps=60))
+    args = tiny_args(tmp_path / "data", tmp_path / "logs", tmp_path / "ogbench.csv")
+    args[args.index("gcsl-paper")] = "hgcsl"
+    ogbench_offline.main(args)
+    output = tmp_path / "diagnostics.csv"
+    subgoal_diagnostics.main(
+        ["--datasets", DATASET, "--steps", "10", "--batch-size", "32", "--dataset-episodes", "3", "--episodes-per-task",
+         "1", "--data-dir", str(tmp_path / "data"), "--log-dir", str(tmp_path / "logs"), "--output", str(output)]
+    )  # fmt: skip
+    (row,) = pd.read_csv(output).to_dict("records")
+    assert row["variant"] == "hgcsl" and row["subgoal_steps"] == 25 and row["episodes_per_task"] == 1
+    assert 0.0 <= row["reached"] <= 1.0 and row["subgoal_to_data"] >= 0.0 and row["subgoal_distance"] >= 0.0
+
+
+def test_subgoal_statistics_are_exact():
+    from benchmarks.offline.subgoal_diagnostics import subgoal_statistics
+
+    positions = [np.array([0.0, 0.0]), np.array([1.0, 0.0]), np.array([2.0, 0.0])]
+    subgoals = [np.array([1.0, 0.0]), np.array([5.0, 0.0]), np.array([2.0, 3.0])]
+    data = np.array([[1.0, 0.0], [5.0, 1.0], [2.0, 0.0]])
+    stats = subgoal_statistics([(positions, subgoals)], data, subgoal_steps=1, reach_distance=0.5)
+    # To the data: 0, 1, 3; agent to subgoal: 1, 4, 3; reached within 1 step: yes (step 1 at the subgoal), no, no
+    assert stats == {"subgoal_to_data": 1.0, "subgoal_distance": 3.0, "reached": pytest.approx(1 / 3)}
