@@ -1,5 +1,7 @@
 """HGCSL: subgoal sampling (exact), landmarks, training, acting, save/load and ONNX of both levels."""
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pandas as pd
@@ -153,6 +155,13 @@ def test_save_load_and_onnx_give_the_same_actions(episodes, tmp_path):
     loaded = check_saved_and_exported_actions(model, tmp_path)
     assert loaded.subgoal_steps == 3
     assert th.equal(loaded.policy.subgoal_head.landmarks, model.policy.subgoal_head.landmarks)
+
+
+def test_no_pointer_to_the_flat_gaussian_configuration(episodes):
+    short = [dict(observations={k: v[:6] for k, v in e["observations"].items()}, actions=e["actions"][:5]) for e in episodes]
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", message="The data's episodes")
+        HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", short, **SMALL)
 
 
 def test_a_gaussian_low_level(episodes, tmp_path):

@@ -54,7 +54,7 @@ def _point_to_the_gaussian_configuration(model: "GCSL", episode_length: float) -
     :param model: the model built by ``from_demonstrations``
     :param episode_length: the data's mean episode length
     """
-    if model.horizon is None or model.policy.discretizer is None:
+    if not model.points_to_the_gaussian_configuration or model.horizon is None or model.policy.discretizer is None:
         return
     if not 0.5 <= episode_length / model.horizon <= 2.0:
         warnings.warn(
@@ -67,6 +67,9 @@ def _point_to_the_gaussian_configuration(model: "GCSL", episode_length: float) -
 
 class OfflineTraining:
     """GCSL's methods for data it did not collect (see the module docstring)."""
+
+    # Whether from_demonstrations points to get_preset("gaussian-512") on data whose episodes are far from the time limit
+    points_to_the_gaussian_configuration = True
 
     @classmethod
     def from_demonstrations(cls: type[SelfOffline], policy: Any, env: GymEnv | str, source: Any, **kwargs: Any) -> SelfOffline:

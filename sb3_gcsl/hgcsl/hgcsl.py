@@ -41,6 +41,8 @@ class HGCSL(GCSL):
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MultiInputPolicy": MultiInputPolicy}
     policy: HGCSLPolicy
+    # The Gaussian configuration is flat: from_demonstrations does not point HGCSL to it
+    points_to_the_gaussian_configuration = False
 
     def __init__(
         self,
@@ -65,7 +67,7 @@ class HGCSL(GCSL):
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         """
         Per minibatch of relabeled pairs: the low level's weighted negative log-likelihood of the taken actions given
-        the subgoal, plus the high level's cross-entropy of the landmark nearest to the subgoal, one Adam step.
+        the subgoal, plus the high level's negative log-likelihood of the subgoal (``subgoal_head``), one Adam step.
 
         :param gradient_steps: number of gradient steps
         :param batch_size: minibatch size
