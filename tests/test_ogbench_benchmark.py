@@ -127,8 +127,10 @@ def test_a_stopped_run_resumes_from_its_checkpoint(tiny: dict[str, Path], tmp_pa
 @pytest.mark.slow
 def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], tmp_path: Path):
     figure, doc = tmp_path / "ogbench.png", tmp_path / "ogbench.md"
-    doc.write_text("intro\n\n<!-- ogbench-results:begin -->\nold\n<!-- ogbench-results:end -->\n\nafter\n")
+    snippet = "<!-- ogbench-snippet:begin -->\n<!-- ogbench-snippet:end -->"
+    doc.write_text(f"intro\n\n{snippet}\n\n<!-- ogbench-results:begin -->\nold\n<!-- ogbench-results:end -->\n\nafter\n")
     command = [sys.executable, "-m", "benchmarks", "plot_ogbench", "--csv", str(tiny["output"]), "--figure", str(figure)]
+    command += ["--snippet-csv", str(tiny["output"])]  # the snippet's table: its variants at their last step
     result = subprocess.run(
         [*command, "--doc", str(doc)],
         capture_output=True,
@@ -147,6 +149,8 @@ def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], 
     assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "\nold\n" not in text
     assert "| dataset | steps | gcsl-paper |" in text and "| variant | seeds | 5 steps | 10 steps |" in text
     assert "| `gcsl-paper` | 1 | " in text
+    assert "| configuration | episodes | gradient steps | episodes per task | overall success (%) |" in text
+    assert "| `gcsl-paper` | 3 | 10 | 1 | " in text  # the snippet's table: 3 episodes, 10 steps, 1 episode per task
 
 
 def test_subgoal_diagnostics_of_a_tiny_hgcsl_run(tmp_path, monkeypatch):

@@ -6,7 +6,7 @@ between ``<!-- ogbench-results:begin -->`` and ``<!-- ogbench-results:end -->`` 
 per dataset and a column per variant with the overall success at the variant's last step, mean +- std (seeds); the
 same rows with a column per method of OGBench's paper and its published number (``ogbench_offline.PUBLISHED``); then
 per dataset,
-a row per variant with its success at every evaluation and per task at the last one::
+a row per variant with its success at the evaluation steps that all variants share::
 
     python -m benchmarks plot_ogbench [--csv benchmarks/results/ogbench.csv] [--figure docs/figures/ogbench.png] \\
         [--doc docs/ogbench.md] [--batch-size 256] [--snippet-csv benchmarks/results/ogbench_snippet.csv]
@@ -54,7 +54,6 @@ SNIPPET_BEGIN, SNIPPET_END = "<!-- ogbench-snippet:begin -->", "<!-- ogbench-sni
 OFFLINE_DEFAULTS_VARIANT = "time-varying-9bins-future-ema"
 SNIPPET_DATASET = "pointmaze-medium-navigate-v0"
 SNIPPET_LABELS = {OFFLINE_DEFAULTS_VARIANT: "offline defaults", "time-varying": "online defaults"}
-TASKS = [f"task{task}" for task in range(1, 6)]  # OGBench's 5 evaluation tasks
 
 
 def select(results: pd.DataFrame, batch_size: int | None = None) -> pd.DataFrame:
@@ -131,11 +130,12 @@ def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
 def curve_table(runs: pd.DataFrame) -> str:
     """
     :param runs: the selected rows (:func:`select`) of one dataset
-    :return: a Markdown table, a row per variant: its seeds, the overall success (%) at each evaluation step (mean +-
-        std over the seeds evaluated there), and per task at its last step (means over seeds), with a caption naming
-        the dataset, whether it was regenerated, and the evaluation episodes per task at each step
+    :return: a Markdown table, a row per variant: its seeds, the overall success (%) at each step every variant was
+        evaluated at (mean +- std over the seeds evaluated there; the CSV has each task's), with a caption naming the
+        dataset, whether it was regenerated, and the evaluation episodes per task per step
     """
-    steps = sorted(runs["gradient_steps"].unique())
+    # The steps every variant was evaluated at (some evaluate more often: their last-step cells tell the rest)
+    steps = sorted(set.intersection(*(set(group["gradient_steps"]) for _, group in runs.groupby("variant"))))
     episodes = runs.groupby("gradient_steps")["eval_episodes"].max()
     rows = []
     for variant in dict.fromkeys(runs["variant"]):
@@ -144,8 +144,6 @@ def curve_table(runs: pd.DataFrame) -> str:
         for step in steps:
             values = 100 * variant_runs.loc[variant_runs["gradient_steps"] == step, "overall"]
             row[f"{step:,} steps"] = seeds_cell(values, 1)
-        last = variant_runs[variant_runs["gradient_steps"] == variant_runs["gradient_steps"].max()]
-        row["per task at its last step (1-5)"] = " / ".join(f"{100 * last[task].mean():.0f}" for task in TASKS)
         rows.append(row)
     regenerated = runs["regenerated"].astype(str).eq("True").any()
     source = (
