@@ -53,3 +53,7 @@ def test_recipe_tables_are_the_csvs():
     assert screen == between(page, plot_recipe.SCREEN_BEGIN, plot_recipe.SCREEN_END)
     collapse = plot_recipe.collapse_table(pd.read_csv(RESULTS_DIR / "collapse_offline.csv"))
     assert collapse == between(page, plot_recipe.COLLAPSE_BEGIN, plot_recipe.COLLAPSE_END)
+    offline = plot_recipe.offline_table(
+        pd.read_csv(RESULTS_DIR / "ogbench.csv"), pd.read_csv(RESULTS_DIR / "screen_offline_fetchreach.csv")
+    )
+    assert offline == between(page, plot_recipe.OFFLINE_BEGIN, plot_recipe.OFFLINE_END)

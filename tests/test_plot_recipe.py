@@ -40,3 +40,27 @@ def test_a_cell_is_the_mean_of_the_final_evaluations_of_each_seed(tmp_path: Path
     assert five_bins == "| 5 bins | 0.40 ± 0.10 (2) | - | 1.00 (1) | - | 0.40 (1) | - |"
     # Unfinished runs (9 bins at 10k, WGCSL at 40,000 of 50,000 steps) have no cell, and a row with none is left out
     assert not any(line.startswith(("| 9 bins |", "| WGCSL weights |")) for line in table)
+
+
+def test_the_offline_table_takes_the_budgets_last_step_and_the_largest_fall_after_25k():
+    def row(variant: str, seed: int, steps: int, overall: float) -> dict:
+        return dict(dataset="pointmaze-medium-navigate-v0", dataset_episodes=1000, batch_size=256, variant=variant,
+                    seed=seed, gradient_steps=steps, overall=overall)  # fmt: skip
+
+    defaults = "time-varying-9bins-future-ema"
+    ogbench = pd.DataFrame(
+        [
+            row(defaults, 0, 25_000, 0.9), row(defaults, 0, 40_000, 0.7), row(defaults, 0, 50_000, 0.8),
+            row(defaults, 1, 25_000, 0.5), row(defaults, 1, 50_000, 0.6),
+            row(defaults, 2, 25_000, 0.99),  # not finished: neither its cell nor its fall
+            row("time-varying", 0, 50_000, 0.4), row("time-varying", 0, 60_000, 0.9),  # past the budget: left out
+        ]
+    )  # fmt: skip
+    fetchreach = pd.DataFrame(
+        [dict(env="FetchReach-v4", variant="offline-defaults", seed=0, budget=20_000, steps=20_000, success_rate=1.0)]
+    )
+    table = plot_recipe.offline_table(ogbench, fetchreach).splitlines()
+    cells = {line.split(" | ")[0].lstrip("| "): line.split(" | ")[1:] for line in table[2:]}
+    assert cells["offline defaults"][0] == "70.0 ± 10.0 (2)" and cells["offline defaults"][-1].startswith("100.0 (1)")
+    assert cells["offline defaults: largest fall after 25k"][0] == "10"  # seed 0: 90 at 25k, 80 at the end
+    assert cells["online defaults (3 bins)"][0] == "40.0 (1)"
