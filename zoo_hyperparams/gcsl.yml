@@ -35,21 +35,21 @@ GoalLunarLanderContinuous-v0:
   <<: *gcsl-paper
 
 # Not in the paper: the library's defaults (time-varying policy, actions sampled from it), as a user gets them.
-# FetchReach: the library's defaults at the budget of HER agents' entries (results: docs/robotics.md#fetchreach-v4).
+# FetchReach: the library's defaults at the budget of HER agents' entries (docs/robotics.md#fetchreach-v4).
 FetchReach-v4: &gcsl-defaults
   n_timesteps: !!float 2e4
   policy: MultiInputPolicy
   learning_starts: 1000
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
-# rl-zoo3's budget for its FetchPush entries (results: docs/robotics.md).
+# rl-zoo3's budget for its FetchPush entries (docs/robotics.md).
 FetchPush-v4:
   <<: *gcsl-defaults
   n_timesteps: !!float 1e6
 
-# The point mazes: 300-step episodes in the small maze, 600-step ones in the medium maze (results: docs/robotics.md). PointMaze reports info["success"]; the wrapper copies it to
-# info["is_success"] for SB3's success rates, but rl_zoo3 puts the Monitor under env_wrapper, so monitor.csv logs
-# the env's own "success".
+# The point mazes: 300-step episodes in the small maze, 600-step ones in the medium maze (docs/robotics.md).
+# PointMaze reports info["success"]; the wrapper copies it to info["is_success"] for SB3's success rates, but
+# rl_zoo3 puts the Monitor under env_wrapper, so monitor.csv logs the env's own "success".
 PointMaze_UMaze-v3: &gcsl-point-maze
   <<: *gcsl-defaults
   n_timesteps: !!float 1e5

@@ -5,7 +5,7 @@
 # coefficient learned, target entropy -dim(A), tau 0.005, one gradient step per env step), so that the two
 # off-policy baselines differ only in the algorithm.
 
-# rl-zoo3's budget for its FetchPush entries (results: docs/robotics.md).
+# rl-zoo3's budget for its FetchPush entries (docs/robotics.md).
 FetchPush-v4:
   n_timesteps: !!float 1e6
   policy: MultiInputPolicy

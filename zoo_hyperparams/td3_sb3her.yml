@@ -36,7 +36,7 @@ FetchReach-v4: &td3-sb3-her-fetch
   gamma: 0.95
   normalize: "dict(norm_obs=True, norm_reward=False)"
 
-# rl-zoo3's budget for its FetchPush entries (results: docs/robotics.md).
+# rl-zoo3's budget for its FetchPush entries (docs/robotics.md).
 FetchPush-v4:
   <<: *td3-sb3-her-fetch
   n_timesteps: !!float 1e6

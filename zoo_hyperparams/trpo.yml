@@ -2,7 +2,7 @@
 # No relabeling: TRPO learns from the paper's epsilon-ball indicator reward r = 1[d(s, g) < eps], 1 within the
 # success radius and 0 elsewhere: sb3_gcsl.envs.wrappers.IndicatorReward reads it from info["is_success"] (the envs'
 # own step reward is 0/-1; see docs/RESULTS.md, "TRPO's reward"). rl_zoo3's Monitor sits inside env_wrapper, so
-# monitor.csv and the zoo's evaluations keep the env's 0/-1 rewards; success rates are the same either way.
+# monitor.csv and the zoo's evaluations keep the env's 0/-1 rewards; success is read from info, whichever reward.
 # Policy and value function use GCSL's [400, 300] MLP; same budgets as gcsl.yml. The batch size n_steps is the one
 # docs/zoo.md's TRPO batch size sweep chose.
 

@@ -42,7 +42,7 @@ PointMaze_Medium-v3:
   n_timesteps: !!float 2e5
 
 # gcsl.yml's FetchPush entry (the library's defaults) with WGCSL's weights (gamma = 1 - 1/50) and half the gradient
-# steps, as in the mazes, at gcsl.yml's budget (results: docs/robotics.md).
+# steps, as in the mazes, at gcsl.yml's budget (docs/robotics.md).
 FetchPush-v4:
   n_timesteps: !!float 1e6
   policy: MultiInputPolicy
