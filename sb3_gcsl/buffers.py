@@ -377,8 +377,9 @@ class GCSLReplayBuffer(HerReplayBuffer):
         """
         rows, env_indices, horizons = self._sample_pairs(batch_size)
         low_horizons = np.minimum(subgoal_steps, self.steps_to_end[rows, env_indices]).astype(np.int64)
-        low = self._get_pair_samples(rows, env_indices, low_horizons, env)
-        high = self._get_pair_samples(rows, env_indices, horizons, env)
+        stored = self._stored_observations(rows, env_indices)  # gathered once for both levels
+        low = self._get_pair_samples(rows, env_indices, low_horizons, env, stored)
+        high = self._get_pair_samples(rows, env_indices, horizons, env, stored)
         subgoals = self._relabeled_goals(rows, env_indices, np.minimum(subgoal_steps, horizons))
         return low, high.observations, self.to_torch(subgoals, copy=False)
 
@@ -391,10 +392,18 @@ class GCSLReplayBuffer(HerReplayBuffer):
         return self._relabeled_goals(rows, env_indices, np.zeros(n_goals, dtype=np.int64))
 
     def _get_pair_samples(
-        self, rows: np.ndarray, env_indices: np.ndarray, horizons: np.ndarray, env: VecNormalize | None
+        self,
+        rows: np.ndarray,
+        env_indices: np.ndarray,
+        horizons: np.ndarray,
+        env: VecNormalize | None,
+        stored: dict[str, np.ndarray] | None = None,
     ) -> GCSLReplayBufferSamples:
-        """The relabeled tuples of the pairs drawn by ``_sample_pairs`` (arguments and result as in ``sample``)."""
-        observations = self._stored_observations(rows, env_indices)
+        """
+        The relabeled tuples of the pairs drawn by ``_sample_pairs`` (arguments and result as in ``sample``); ``stored``:
+        the slots' ``_stored_observations`` when the caller has them already (never modified here).
+        """
+        observations = dict(self._stored_observations(rows, env_indices) if stored is None else stored)
         observations["desired_goal"] = self._relabeled_goals(rows, env_indices, horizons)
         observations = self._normalize_obs(observations, env)  # type: ignore[assignment]
         # Fancy indexing already made fresh arrays: no second copy
