@@ -19,10 +19,12 @@ def _ogbench_gcbc() -> dict[str, Any]:
     [512, 512, 512] MLP with tanh-approximated GELU and OGBench's init over ``concat(observation, goal)``,
     time-invariant (no horizon input), Adam 3e-4, batch 1,024, and goals drawn as OGBench's ``GCDataset`` draws
     them for its actor (``actor_p_trajgoal=1``, ``actor_geom_sample=False``: a state, then a goal from its future).
-    OGBench trains it for 1M gradient steps; the number of steps is the caller's (``train_offline``).
+    OGBench trains it for 1M gradient steps; the number of steps is the caller's (``train_offline``). No value function
+    weighs its samples (``advantage_weights=False``, whatever the time limit).
     """
     return dict(
         learning_rate=3e-4,
+        advantage_weights=False,
         batch_size=1024,
         policy_kwargs=dict(
             action_head="gaussian",
@@ -41,11 +43,12 @@ def _ogbench_gcbc() -> dict[str, Any]:
 def _gaussian_512() -> dict[str, Any]:
     """
     A Gaussian over continuous actions, time-invariant, a [512, 512, 512] MLP and Adam 3e-4 (OGBench's GCBC's sizes),
-    with GCSL's ReLU, learned std, PyTorch's init and uniform (t, t + h) pairs: the benchmark's ``gaussian-512``
-    variant.
+    with GCSL's ReLU, learned std, PyTorch's init, uniform (t, t + h) pairs and no WGCSL weights: the benchmark's
+    ``gaussian-512`` variant.
     """
     return dict(
         learning_rate=3e-4,
+        advantage_weights=False,
         policy_kwargs=dict(action_head="gaussian", horizon_conditioned=False, net_arch=[512, 512, 512]),
     )
 

@@ -106,6 +106,9 @@ class PointImageGoalEnv(PointGoalEnv):
 HORIZON = 20
 gym.register("PointImageGoal-v0", entry_point=PointImageGoalEnv, max_episode_steps=HORIZON)
 gym.register("PointGoal-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON)
+# A time limit above sb3_gcsl.common.advantage_weights.LONG_HORIZON: GCSL's defaults turn WGCSL's weights on
+LONG_HORIZON_ENV = "PointGoalLong-v0"
+gym.register(LONG_HORIZON_ENV, entry_point=PointGoalEnv, max_episode_steps=120)
 gym.register("PointGoalDiscrete-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"action_type": "discrete"})
 gym.register(
     "PointGoalMultiDiscrete-v0", entry_point=PointGoalEnv, max_episode_steps=HORIZON, kwargs={"action_type": "multidiscrete"}

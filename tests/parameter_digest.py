@@ -15,7 +15,7 @@ import torch as th
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from sb3_gcsl import GCSL, WGCSL
-from tests import goal_envs  # noqa: F401  (registers PointGoal-v0)
+from tests import goal_envs  # noqa: F401  (registers PointGoal-v0 and PointGoalLong-v0)
 
 COMMON = dict(learning_starts=50, random_exploration_steps=100, batch_size=32, seed=0)
 CONFIGURATIONS = {
@@ -28,6 +28,8 @@ CONFIGURATIONS = {
     ),
     "wgcsl, time-varying": (WGCSL, dict(policy_kwargs=dict(net_arch=[32, 32]))),
     "wgcsl, time-invariant": (WGCSL, dict(policy_kwargs=dict(net_arch=[32, 32], horizon_conditioned=False))),
+    "wgcsl, every step": (WGCSL, dict(policy_kwargs=dict(net_arch=[32, 32]), gradient_steps=-1)),
+    "gcsl, long time limit": (GCSL, dict(env="PointGoalLong-v0", policy_kwargs=dict(net_arch=[32, 32]))),
 }
 
 
@@ -41,7 +43,7 @@ def digest(model: GCSL) -> str:
 
 def run(algorithm: type[GCSL], kwargs: dict) -> str:
     """:return: the digest after learning 300 steps, a save and load, 100 more steps and 50 offline gradient steps"""
-    model = algorithm("MultiInputPolicy", "PointGoal-v0", **COMMON, **kwargs)
+    model = algorithm("MultiInputPolicy", **{"env": "PointGoal-v0", **COMMON, **kwargs})
     model.learn(300)
     with tempfile.TemporaryDirectory() as folder:
         model.save(f"{folder}/model")

@@ -133,9 +133,10 @@ def test_fetch_reach_with_defaults():
 
 @pytest.mark.usefixtures("robotics_envs")
 def test_point_maze_with_defaults():
+    # 300-step episodes: WGCSL's weights, one gradient step per 2 env steps
     env = gym.make("PointMaze_UMaze-v3")
     model = GCSL("MultiInputPolicy", env, seed=0, learning_starts=300, batch_size=64).learn(600)
-    assert model._n_updates == 300
+    assert model.advantage_weights and model._n_updates == 150
 
 
 @pytest.mark.parametrize("n_envs", [1, 2])

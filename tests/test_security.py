@@ -10,7 +10,14 @@ from stable_baselines3 import TD3
 from sb3_gcsl import GCSL
 from tests.goal_envs import small_gcsl_kwargs
 
-GCSL_ENTRIES = ("random_exploration_steps", "exploration_alpha", "exploration_epsilon", "ema_decay", "_default_train_freq")
+GCSL_ENTRIES = (
+    "random_exploration_steps",
+    "exploration_alpha",
+    "exploration_epsilon",
+    "ema_decay",
+    "_default_train_freq",
+    "_default_gradient_steps",
+)
 
 
 def saved_data(path: Path) -> dict[str, Any]:

@@ -16,7 +16,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 import sb3_gcsl.envs  # noqa: F401  (registers GoalFourRooms-v0)
 from sb3_gcsl import GCSL, WGCSL, GCSLReplayBuffer, WGCSLPolicy
-from sb3_gcsl.wgcsl.wgcsl import _AdvantageQueue
+from sb3_gcsl.common.advantage_weights import AdvantageQueue
 from tests.goal_envs import small_gcsl_kwargs
 from tests.zoo_runs import train_and_enjoy
 
@@ -81,7 +81,7 @@ def test_defaults_and_checks():
 
 
 def test_advantage_queue_is_a_fifo():
-    queue = _AdvantageQueue(4)
+    queue = AdvantageQueue(4)
     queue.add(th.tensor([1.0, 2.0, 3.0]))
     queue.add(th.tensor([10.0, 20.0]))  # 1.0 drops out
     assert [queue.percentile(q).item() for q in (0, 25, 50, 75, 100)] == [2.0, 2.0, 3.0, 10.0, 20.0]
@@ -140,7 +140,8 @@ def test_td_targets(monkeypatch, distance_threshold):
 
 def test_save_load(tmp_path):
     env = gym.make("PointGoal-v0")
-    model = small_wgcsl(policy_kwargs=dict(value_net_arch=[16, 8])).learn(150)
+    # every env step's gradient step after each episode, so that the count below is exact
+    model = small_wgcsl(policy_kwargs=dict(value_net_arch=[16, 8]), gradient_steps=-1).learn(150)
     model.save(tmp_path / "model")
     loaded = WGCSL.load(tmp_path / "model")  # no env needed, as rl_zoo3's enjoy does
     assert loaded.policy.value_net_arch == [16, 8]

@@ -146,6 +146,12 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
         dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999),
     ),
 }
+# GCSL's variants weigh no sample by a value (advantage_weights=None would turn WGCSL's weights on, OGBench's time limits
+# being long): as they were measured
+VARIANTS = {
+    name: (algorithm, {"advantage_weights": False, **kwargs} if algorithm is GCSL else kwargs)
+    for name, (algorithm, kwargs) in VARIANTS.items()
+}
 VARIANTS.update(
     {
         # HGCSL (sb3_gcsl.HGCSL) with the offline defaults and subgoals 25 steps ahead (HIQL's), then 10 and 50

@@ -69,7 +69,7 @@ import fcntl
 import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -121,13 +121,18 @@ class Method:
 
 
 DISCOUNT_KWARGS = "dict(relabel_discount=0.99)"
+# GCSL's rows weigh no sample by a value, as they were measured (GCSL's default turns WGCSL's weights on where the time
+# limit exceeds 100 steps: on the point mazes)
+NO_WEIGHTS = (("advantage_weights", "False"),)
 GAUSSIAN_KWARGS = "dict(action_head='gaussian')"
 # Training after each episode with one gradient step per env step collected (GCSL's defaults), or every 2 env steps
 # with one gradient step
 EVERY_STEP = (("train_freq", "None"), ("gradient_steps", "-1"))
 HALF_UPDATES = (("train_freq", "2"), ("gradient_steps", "1"))
 METHODS = {
-    method.name: method
+    method.name: replace(method, params=(*method.params, *NO_WEIGHTS))
+    if method.algo == "gcsl" and not method.evaluates
+    else method
     for method in (
         Method("gcsl", "gcsl", "GCSL"),
         Method("td3", "td3", "TD3-HER (paper)"),

@@ -25,9 +25,13 @@ SelfOffline = TypeVar("SelfOffline", bound="OfflineTraining")
 # What GCSL.from_demonstrations sets where its caller does not: the configuration that reached the most goals when
 # trained offline on OGBench's datasets and on FetchReach-v4 demonstrations (docs/recipe.md; the online defaults are
 # GCSL's own). A categorical head over 9 bins per Box action dimension, goals drawn as "a state, then a goal from its
-# own future" (OGBench's rule), and acting with the moving average of the trained weights.
+# own future" (OGBench's rule), acting with the moving average of the trained weights, and no WGCSL weights (the
+# online default on long time limits, unmeasured offline).
 OFFLINE_DEFAULTS: dict[str, Any] = dict(
-    policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999
+    policy_kwargs=dict(n_bins=9),
+    replay_buffer_kwargs=dict(goal_sampling="future"),
+    ema_decay=0.999,
+    advantage_weights=False,
 )
 
 
@@ -37,7 +41,7 @@ def with_offline_defaults(kwargs: dict[str, Any]) -> dict[str, Any]:
     :return: a copy with ``OFFLINE_DEFAULTS`` filled in where ``kwargs`` leaves them unset (``n_bins`` only for the
         categorical head)
     """
-    merged = {**kwargs, "ema_decay": kwargs.get("ema_decay", OFFLINE_DEFAULTS["ema_decay"])}
+    merged = {**kwargs, **{key: kwargs.get(key, OFFLINE_DEFAULTS[key]) for key in ("ema_decay", "advantage_weights")}}
     for key in ("policy_kwargs", "replay_buffer_kwargs"):
         merged[key] = {**OFFLINE_DEFAULTS[key], **(kwargs.get(key) or {})}
     if merged["policy_kwargs"].get("action_head", "categorical") != "categorical":
@@ -75,9 +79,9 @@ class OfflineTraining:
     def from_demonstrations(cls: type[SelfOffline], policy: Any, env: GymEnv | str, source: Any, **kwargs: Any) -> SelfOffline:
         """
         The offline path: ``cls(policy, env, **kwargs)`` with the offline defaults (``OFFLINE_DEFAULTS``: 9 bins,
-        goals from each state's own future, acting with the moving average of the weights) wherever ``kwargs`` leaves
-        them unset, a replay buffer of the data's size (at least one episode per env) unless ``buffer_size`` is given,
-        and ``source`` added to it (``add_demonstrations``). Train it with ``train_offline``.
+        goals from each state's own future, acting with the moving average of the weights, no WGCSL weights) wherever
+        ``kwargs`` leaves them unset, a replay buffer of the data's size (at least one episode per env) unless
+        ``buffer_size`` is given, and ``source`` added to it (``add_demonstrations``). Train it with ``train_offline``.
 
         :param policy: the policy (``"MultiInputPolicy"``)
         :param env: the env the data was recorded on (its spaces, time limit and goals)
@@ -86,7 +90,10 @@ class OfflineTraining:
         :return: the model, its replay buffer holding the data
         """
         episodes, n_episodes, transitions = count_transitions(source)
+        given_weights = "advantage_weights" in kwargs
         kwargs = with_offline_defaults(kwargs)
+        if cls._fixed_advantage_weights is not None and not given_weights:  # type: ignore[attr-defined]
+            del kwargs["advantage_weights"]  # WGCSL's and HGCSL's are their own
         if "buffer_size" in kwargs:
             model = cls(policy, env, **kwargs)  # type: ignore[call-arg]
         else:  # sized once the model knows its time limit and envs (a placeholder passes the constructor's check)

@@ -24,6 +24,7 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_gcsl.buffers import GCSLReplayBuffer, GCSLReplayBufferSamples
+from sb3_gcsl.common.advantage_weights import ADVANTAGE_STAT_NAMES, AdvantageQueue, AdvantageWeighting
 from sb3_gcsl.common.horizon import DEFAULT_HORIZON, EpisodeStepCounter, time_limit
 from sb3_gcsl.common.offline import OfflineTraining
 from sb3_gcsl.common.save_util import atomic_destination, check_model_file, load_gcsl_replay_buffer
@@ -36,7 +37,7 @@ from sb3_gcsl.gcsl.policies import GCSLPolicy, MultiInputPolicy
 SelfGCSL = TypeVar("SelfGCSL", bound="GCSL")
 
 
-class GCSL(OfflineTraining, OffPolicyAlgorithm):
+class GCSL(OfflineTraining, AdvantageWeighting, OffPolicyAlgorithm):
     """
     Goal-Conditioned Supervised Learning (GCSL).
 
@@ -77,7 +78,10 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
     :param train_freq: how much to collect between training blocks, as in SB3 (e.g. ``(1, "episode")``);
         ``None`` means one episode with one env, and one episode length (the env's time limit, else
         ``DEFAULT_HORIZON``, 50) of steps per env with several envs, since SB3 trains per episode only with one env
-    :param gradient_steps: gradient steps per training block; -1 means as many as env steps collected
+    :param gradient_steps: gradient steps per training block; -1 means as many as env steps collected. ``None``
+        (with ``train_freq=None``) is -1, or with ``advantage_weights`` one gradient step per 2 env steps collected
+        (``train_freq=(2, "step")``, ``gradient_steps`` = the number of envs), the schedule at which WGCSL's weights
+        were measured
     :param random_exploration_steps: number of first env steps taken with uniformly random (discretized) actions
         (actions are also random before ``learning_starts``)
     :param exploration_alpha: after the random phase, actions are drawn from pi_explore proportional to pi^alpha
@@ -87,6 +91,11 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
     :param ema_decay: keep an exponential moving average of the policy's weights, ``ema_policy``, updated after every
         gradient step with this decay (e.g. 0.999; 0 keeps none): ``predict`` (evaluation, the zoo's ``enjoy``) and
         ``export_onnx`` then act with the averaged weights, rollouts with the trained ones, as TD3 with its actor
+    :param advantage_weights: weigh each relabeled tuple by WGCSL's weights (``AdvantageWeighting``: a goal-conditioned
+        value learned beside the policy, the discounted relabeling weight, the exponential advantage weight and the
+        best-advantage filter, with the authors' settings; ``sb3_gcsl.WGCSL`` exposes them). ``None`` decides from the
+        env's time limit T: True where T > ``LONG_HORIZON`` (100), False without a time limit. The paper's GCSL is
+        ``advantage_weights=False``. The weights reward reaching a goal through the env's ``compute_reward``
     :param replay_buffer_class: ``GCSLReplayBuffer`` or a subclass
     :param replay_buffer_kwargs: keyword arguments of the replay buffer (e.g. ``max_relabel_horizon``;
         ``relabel_discount="auto"`` is WGCSL's gamma, 1 - 1/T, T the env's time limit). Unless it sets
@@ -108,6 +117,8 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MultiInputPolicy": MultiInputPolicy}
     policy: GCSLPolicy
     replay_buffer: GCSLReplayBuffer
+    # The value of advantage_weights whatever the caller passes (None: GCSL's choice); WGCSL's is True, HGCSL's False
+    _fixed_advantage_weights: ClassVar[bool | None] = None
 
     def __init__(
         self,
@@ -118,11 +129,12 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
         learning_starts: int = 1_000,
         batch_size: int = 256,
         train_freq: int | tuple[int, str] | None = None,
-        gradient_steps: int = -1,
+        gradient_steps: int | None = None,
         random_exploration_steps: int = 10_000,
         exploration_alpha: float = 1.0,
         exploration_epsilon: float = 0.0,
         ema_decay: float = 0.0,
+        advantage_weights: bool | None = None,
         replay_buffer_class: type[GCSLReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -140,7 +152,8 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
                 "GCSLPolicy subclass."
             )
         check_hyperparameters(
-            learning_rate, buffer_size, learning_starts, batch_size, gradient_steps, random_exploration_steps,
+            learning_rate, buffer_size, learning_starts, batch_size, -1 if gradient_steps is None else gradient_steps,
+            random_exploration_steps,
             exploration_alpha, exploration_epsilon, ema_decay, replay_buffer_class,
         )  # fmt: skip
         if env is not None:
@@ -157,7 +170,7 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
             tau=1.0,  # no target network
             gamma=1.0,  # no bootstrapping
             train_freq=(1, "episode") if train_freq is None else train_freq,
-            gradient_steps=gradient_steps,
+            gradient_steps=-1 if gradient_steps is None else gradient_steps,
             replay_buffer_class=replay_buffer_class or GCSLReplayBuffer,
             # Copies: SB3 writes into these dicts, and a caller may reuse them for another model
             replay_buffer_kwargs=dict(replay_buffer_kwargs or {}),
@@ -177,8 +190,10 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
         self.ema_policy: GCSLPolicy | None = None
         # Steps taken in each env's episode during rollouts: the remaining horizon of a horizon-conditioned policy
         self._rollout_steps = EpisodeStepCounter()
-        # Saved with the model, so that a load with another number of envs derives the default again
+        # Saved with the model, so that a load with another number of envs derives the defaults again
         self._default_train_freq = train_freq is None
+        self._default_gradient_steps = gradient_steps is None
+        self._resolve_advantage_weights(advantage_weights)
 
         if self.env is not None:
             self._resolve_train_freq()
@@ -199,7 +214,8 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
         """
         T, the episode length: the time limit (``TimeLimit``) of the env's first sub-env, None without an env or
         without a time limit. GCSL reads T only here: the time-varying policy's default ``max_horizon``, the smallest
-        buffer, the default ``train_freq`` with several envs, the episodes of ``collect_rollouts`` and WGCSL's gamma.
+        buffer, the default ``train_freq`` with several envs, the episodes of ``collect_rollouts``, the default
+        ``advantage_weights`` and WGCSL's gamma.
         """
         return None if self.env is None else time_limit(self.env)
 
@@ -226,8 +242,12 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
         Derive the default ``train_freq`` (``None``) from the current number of envs, then check it. Runs at
         construction and in ``_setup_model``, hence also in ``load``, whose env may have more envs than the saved model.
         """
+        half_updates = self.advantage_weights and self._default_train_freq and self._default_gradient_steps
         if self._default_train_freq:
-            self.train_freq = (1, "episode") if self.n_envs == 1 else (self.horizon or DEFAULT_HORIZON, "step")
+            episode = (1, "episode") if self.n_envs == 1 else (self.horizon or DEFAULT_HORIZON, "step")
+            self.train_freq = (2, "step") if half_updates else episode
+        if self._default_gradient_steps:
+            self.gradient_steps = self.n_envs if half_updates else -1
         check_train_freq(self.train_freq, self.n_envs)
 
     def _setup_model(self) -> None:
@@ -245,6 +265,7 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
                 **self.replay_buffer_kwargs,
             )
         super()._setup_model()
+        self._advantage_queue = AdvantageQueue(self.advantage_queue_size) if self.advantage_weights else None
         # A copy, not a new policy: building one would draw its init from the seeded generator and change training
         self.ema_policy = copy.deepcopy(self.policy).requires_grad_(False) if self.ema_decay > 0 else None
 
@@ -372,17 +393,23 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
             return
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        stats = []
-        for _ in range(gradient_steps):
-            batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-            loss, batch_stats = self._policy_loss(batch, batch.weights)
-
-            self.policy.optimizer.zero_grad()
-            loss.backward()
-            self.policy.optimizer.step()
-            self._update_ema()
-            stats.append(batch_stats)
+        step = self._weighted_gradient_step if self.advantage_weights else self._gradient_step
+        stats = [step(batch_size) for _ in range(gradient_steps)]
         self._record_train_stats(gradient_steps, stats)
+
+    def _gradient_step(self, batch_size: int) -> th.Tensor:
+        """
+        :param batch_size: minibatch size
+        :return: the statistics of one Adam step on a minibatch's loss (``_train_stat_names``)
+        """
+        batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+        loss, stats = self._policy_loss(batch, batch.weights)
+
+        self.policy.optimizer.zero_grad()
+        loss.backward()
+        self.policy.optimizer.step()
+        self._update_ema()
+        return stats
 
     def _has_finished_episode(self) -> bool:
         """:return: whether the buffer holds a finished episode, the first data relabeling can use (else train skips)"""
@@ -411,7 +438,8 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
             (``train/<name>``): the loss, the head's fit (``accuracy`` of the most likely bin, or the Gaussian's
             ``action_error``) and the entropy
         """
-        return ("loss", self.policy.head.fit_statistic_name, "entropy")
+        names = ("loss", self.policy.head.fit_statistic_name, "entropy")
+        return (*names, *ADVANTAGE_STAT_NAMES) if self.advantage_weights else names
 
     def _record_train_stats(self, gradient_steps: int, stats: list[th.Tensor]) -> None:
         """
@@ -473,6 +501,8 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
         check_model_file(path)
         if "train_freq" in kwargs:
             kwargs["_default_train_freq"] = kwargs["train_freq"] is None
+        if "gradient_steps" in kwargs:
+            kwargs["_default_gradient_steps"] = kwargs["gradient_steps"] is None
         return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
@@ -537,7 +567,7 @@ class GCSL(OfflineTraining, OffPolicyAlgorithm):
         self.replay_buffer = replay_buffer
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_rollout_steps", "ema_policy"]
+        return [*super()._excluded_save_params(), "_rollout_steps", "ema_policy", "_advantage_queue"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", *(["ema_policy"] if self.ema_policy is not None else [])], []

@@ -1,5 +1,6 @@
 """Goal-conditioned policies over discretized (or, with ``action_head="gaussian"``, continuous) actions."""
 
+import copy
 import inspect
 from collections.abc import Sequence
 from typing import Any
@@ -70,6 +71,13 @@ class GCSLPolicy(BasePolicy):
     :param optimizer_class: optimizer class
     :param optimizer_kwargs: keyword arguments of the optimizer, besides the learning rate (``foreach=True`` unless
         given, or ``fused`` is, where the optimizer accepts it)
+    :param value_function: also build a goal-conditioned value V(s, g) with its target network, for WGCSL's weights
+        (GCSL sets it from its ``advantage_weights``). V has its own features extractor (the policy's class and
+        keyword arguments), then its own MLP; it is not horizon-conditioned, and acting never uses it. The
+        ``optimizer`` holds V's parameters in a second parameter group (same settings and learning rate schedule); the
+        two share no parameter, so one step on the sum of their losses updates each by its own loss. The target
+        network is updated by Polyak averaging only
+    :param value_net_arch: hidden layer sizes of V's MLP; None: ``net_arch`` (authors: [400, 300])
     """
 
     def __init__(
@@ -94,6 +102,8 @@ class GCSLPolicy(BasePolicy):
         normalize_images: bool = True,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
+        value_function: bool = False,
+        value_net_arch: list[int] | None = None,
     ):
         if features_extractor_class is None:
             has_images = isinstance(observation_space, spaces.Dict) and image_keys(observation_space, not normalize_images)
@@ -157,6 +167,15 @@ class GCSLPolicy(BasePolicy):
             # the same updates in fewer kernel calls (a large share of a step of this small MLP)
             optimizer_kwargs.setdefault("foreach", True)
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **optimizer_kwargs)
+        check_layer_sizes("value_net_arch", value_net_arch)
+        self.value_function = value_function
+        self.value_net_arch = list(self.net_arch if value_net_arch is None else value_net_arch)
+        if value_function:
+            features_extractor = self.make_features_extractor()
+            mlp = create_mlp(features_extractor.features_dim, 1, self.value_net_arch, activation_fn)
+            self.value_net = nn.ModuleDict({"features_extractor": features_extractor, "mlp": nn.Sequential(*mlp)})
+            self.value_net_target = copy.deepcopy(self.value_net).requires_grad_(False)
+            self.optimizer.add_param_group({"params": list(self.value_net.parameters())})
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
@@ -178,8 +197,19 @@ class GCSLPolicy(BasePolicy):
             normalize_images=self.normalize_images,
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
+            value_function=self.value_function,
+            value_net_arch=self.value_net_arch,
         )
         return data
+
+    def value(self, obs: PyTorchObs, target: bool = False) -> th.Tensor:
+        """
+        :param obs: observation dict; ``desired_goal`` is the goal g
+        :param target: evaluate the target network instead
+        :return: V(s, g), shape (batch,) (only with ``value_function=True``)
+        """
+        net = self.value_net_target if target else self.value_net
+        return net["mlp"](self.extract_features(obs, net["features_extractor"])).squeeze(dim=1)
 
     def forward(self, obs: PyTorchObs, horizons: th.Tensor | None = None) -> th.Tensor:
         """

@@ -43,6 +43,8 @@ class HGCSL(GCSL):
     policy: HGCSLPolicy
     # The Gaussian configuration is flat: from_demonstrations does not point HGCSL to it
     points_to_the_gaussian_configuration = False
+    # No value function: both levels are trained by supervision alone
+    _fixed_advantage_weights: ClassVar[bool | None] = False
 
     def __init__(
         self,
