@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from stable_baselines3.common.env_util import make_vec_env
 
-from sb3_gcsl import GCSL, WGCSL
+from sb3_gcsl import GCSL
 from sb3_gcsl.common.evaluation import evaluate_goal_policy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,24 +91,25 @@ def test_gcsl_reaches_goals_from_images():
     assert random_result["success_rate"] < 0.06 < result["success_rate"] / 2.5
 
 
-def test_the_shipped_point_maze_entry_reaches_goals(tmp_path, robotics_envs):
+def test_the_defaults_reach_point_maze_goals(tmp_path, robotics_envs):
     """
-    ``zoo_hyperparams/wgcsl.yml``'s PointMaze_UMaze-v3 entry, the configuration docs/robotics.md ships for the small
-    maze, trained with the zoo for 10,000 env steps (a tenth of its budget) and evaluated with the benchmark's protocol
-    (``benchmarks/common.py``'s ``evaluate_model``: 50 greedy episodes on the seed's fixed goals). Measured with this
-    test's command and evaluation, seeds 0-2: 0.74, 0.86, 0.88 (the benchmark's 1e5 runs at their 10k checkpoints:
-    0.78, 0.82, 0.80). On the same goals the zero action reaches 0.00 and uniformly random actions 0.02 to 0.10
+    ``zoo_hyperparams/gcsl.yml``'s PointMaze_UMaze-v3 entry, the library's defaults (there WGCSL's weights, one gradient
+    step per 2 env steps: 300-step episodes), trained with the zoo for 10,000 env steps (a tenth of its budget) and
+    evaluated with the benchmark's protocol (``benchmarks/common.py``'s ``evaluate_model``: 50 greedy episodes on the
+    seed's fixed goals). Measured with this test's command (--seed 0, 1, 2) and evaluation (seed 0's goals): 0.78,
+    0.76, 0.80 (the benchmark's 1e5 runs at their 10k checkpoints, each on its seed's goals: 0.78, 0.82, 0.80). On the
+    same goals the zero action reaches 0.00 and uniformly random actions 0.02 to 0.10
     (``benchmarks/results/reference_policies.csv``). The threshold 0.6 keeps a margin under the worst seed.
     """
     from benchmarks.common import evaluate_model
 
     command = [
-        sys.executable, "-m", "rl_zoo3.train", "--algo", "wgcsl", "--env", "PointMaze_UMaze-v3", "--gym-packages",
-        "sb3_gcsl.envs", "gymnasium_robotics", "--num-threads", "1", "-conf", str(ROOT / "zoo_hyperparams" / "wgcsl.yml"),
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "gcsl", "--env", "PointMaze_UMaze-v3", "--gym-packages",
+        "sb3_gcsl.envs", "gymnasium_robotics", "--num-threads", "1", "-conf", str(ROOT / "zoo_hyperparams" / "gcsl.yml"),
         "-n", "10000", "--seed", "0", "--eval-freq", "-1",
     ]  # fmt: skip
     result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=900)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    model = WGCSL.load(tmp_path / "logs" / "wgcsl" / "PointMaze_UMaze-v3_1" / "PointMaze_UMaze-v3.zip")
-    assert model.num_timesteps == 10_000
+    model = GCSL.load(tmp_path / "logs" / "gcsl" / "PointMaze_UMaze-v3_1" / "PointMaze_UMaze-v3.zip")
+    assert model.num_timesteps == 10_000 and model.advantage_weights
     assert evaluate_model(model, "PointMaze_UMaze-v3", seed=0, n_eval_episodes=50)["success_rate"] >= 0.6

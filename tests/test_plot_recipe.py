@@ -64,3 +64,35 @@ def test_the_offline_table_takes_the_budgets_last_step_and_the_largest_fall_afte
     assert cells["offline defaults"][0] == "70.0 ± 10.0 (2)" and cells["offline defaults"][-1].startswith("100.0 (1)")
     assert cells["offline defaults: largest fall after 25k"][0] == "10"  # seed 0: 90 at 25k, 80 at the end
     assert cells["online defaults (3 bins)"][0] == "40.0 (1)"
+
+
+def test_the_online_table_takes_the_defaults_runs_by_episode_length(tmp_path: Path):
+    def row(algo: str, env: str, seed: int, budget: int, timesteps: int, success: float, cpu: float | None = 10.0):
+        return dict(algo=algo, env=env, seed=seed, budget=budget, timesteps=timesteps, success_rate=success, cpu_seconds=cpu)
+
+    pd.DataFrame(
+        [
+            row("screen_gcsl", "GoalPusher-v0", 0, 100_000, 100_000, 0.6),
+            row("screen_gcsl", "GoalPusher-v0", 1, 100_000, 100_000, 0.8, cpu=30.0),
+            row("screen_gcsl", "GoalPusher-v0", 2, 100_000, 50_000, 0.1),  # not the budget
+            row("screen_gcsl", "PointMaze_UMaze-v3", 0, 100_000, 100_000, 0.2),  # the old defaults' runs: not used
+        ]
+    ).to_csv(tmp_path / "recipe_online.csv", index=False)
+    pd.DataFrame(
+        [
+            row("wgcsl_half", "PointMaze_UMaze-v3", 0, 100_000, 100_000, 0.9),
+            row("gcsl", "PointMaze_UMaze-v3", 0, 100_000, 100_000, 0.5),
+        ]
+    ).to_csv(tmp_path / "robotics.csv", index=False)
+    # The same seed evaluated at 1e5 in a 2e5 and in a 1e6 run: one seed; no CPU column
+    summary = [row("gcsl", "GoalPusher-v0", 0, budget, 100_000, 0.7, cpu=None) for budget in (200_000, 1_000_000)]
+    pd.DataFrame(summary).drop(columns="cpu_seconds").to_csv(tmp_path / "summary.csv", index=False)
+
+    table = plot_recipe.online_table(plot_recipe.online_results(tmp_path)).splitlines()
+    assert table[0] == f"| configuration | {' | '.join(plot_recipe.ONLINE_TASKS)} |"
+    cells = {line.split(" | ")[0].removeprefix("| "): line.split(" | ")[1:] for line in table[2:]}
+    # GoalPusher-v0 is the second column, PointMaze_UMaze-v3 the fifth
+    assert cells["defaults"][1] == "0.70 ± 0.10 (2), 20 s" and cells["defaults"][4] == "0.90 (1), 10 s"
+    assert cells["no weights (`advantage_weights=False`)"][4] == "0.50 (1), 10 s"
+    assert cells["the paper's configuration (a 2e5 run at 1e5)"][1] == "0.70 (1)"
+    assert cells["SAC + SB3 HER"][1] == "-"

@@ -47,7 +47,8 @@ FetchPush-v4:
   <<: *gcsl-defaults
   n_timesteps: !!float 1e6
 
-# The point mazes: 300-step episodes in the small maze, 600-step ones in the medium maze (docs/robotics.md).
+# The point mazes: 300-step episodes in the small maze, 600-step ones in the medium maze (docs/robotics.md), over
+# 100 steps: the defaults weigh samples by WGCSL's weights there, one gradient step per 2 env steps (docs/recipe.md).
 # PointMaze reports info["success"]; the wrapper copies it to info["is_success"] for SB3's success rates, but
 # rl_zoo3 puts the Monitor under env_wrapper, so monitor.csv logs the env's own "success".
 PointMaze_UMaze-v3: &gcsl-point-maze

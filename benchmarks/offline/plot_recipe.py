@@ -27,6 +27,7 @@ from benchmarks.common import REPO, RESULTS_DIR, markdown_table, save_figure, se
 SCREEN_BEGIN, SCREEN_END = "<!-- recipe-screen:begin -->", "<!-- recipe-screen:end -->"
 COLLAPSE_BEGIN, COLLAPSE_END = "<!-- recipe-collapse:begin -->", "<!-- recipe-collapse:end -->"
 OFFLINE_BEGIN, OFFLINE_END = "<!-- recipe-offline:begin -->", "<!-- recipe-offline:end -->"
+ONLINE_BEGIN, ONLINE_END = "<!-- recipe-online:begin -->", "<!-- recipe-online:end -->"
 FIGURES = REPO / "docs" / "figures"
 SCREEN_GRADIENT_STEPS = 25_000  # the OGBench runs' budget in the recipe-screen suite (screen_offline.csv)
 
@@ -263,6 +264,95 @@ def offline_table(ogbench: pd.DataFrame, fetchreach: pd.DataFrame) -> str:
     return markdown_table(rows, ["configuration", *columns])
 
 
+# The online suite: env -> budget (env steps). The paper's tasks and FetchReach-v4 have 50-step episodes, the point
+# mazes 300 and 600, above LONG_HORIZON: there GCSL's defaults use WGCSL's weights
+ONLINE_TASKS: Mapping[str, int] = {
+    "GoalFourRooms-v0": 100_000,
+    "GoalPusher-v0": 100_000,
+    "GoalLunarLanderContinuous-v0": 100_000,
+    "FetchReach-v4": 20_000,
+    "PointMaze_UMaze-v3": 100_000,
+    "PointMaze_Medium-v3": 200_000,
+}
+LONG_EPISODE_TASKS = ("PointMaze_UMaze-v3", "PointMaze_Medium-v3")
+# A row's runs: (CSV, algo) on the 50-step tasks and on the point mazes (None: not run). GCSL's defaults train there
+# exactly as the rows named (tests/test_default_weights.py checks the parameters bit for bit).
+ONLINE_ROWS: Mapping[str, tuple[tuple[str, str] | None, tuple[str, str] | None]] = {
+    "defaults": (("recipe_online.csv", "screen_gcsl"), ("robotics.csv", "wgcsl_half")),
+    "no weights (`advantage_weights=False`)": (("recipe_online.csv", "screen_gcsl"), ("robotics.csv", "gcsl")),
+    "WGCSL's weights (`advantage_weights=True`)": (("recipe_online.csv", "screen_wgcsl"), ("robotics.csv", "wgcsl_half")),
+    "discounted relabeling": (("recipe_online.csv", "screen_gcsl_discount_auto"), None),
+    "the paper's configuration (a 2e5 run at 1e5)": (("summary.csv", "gcsl"), None),
+    "TD3 + SB3 HER": (("summary.csv", "td3_sb3her"), ("robotics.csv", "td3_sb3her")),
+    "SAC + SB3 HER": (None, ("robotics.csv", "sac_sb3her")),
+}
+
+
+def online_results(results_dir: Path = RESULTS_DIR) -> pd.DataFrame:
+    """
+    :param results_dir: the folder of ``recipe_online.csv``, ``robotics.csv`` and ``summary.csv``
+    :return: one row per (configuration of :data:`ONLINE_ROWS`, task of :data:`ONLINE_TASKS`, seed): the greedy
+        success at the task's budget and the CPU seconds (NaN where the CSV has none), from a seed's run with the
+        smallest budget that reached it (a longer run evaluated on the way is the same run)
+    """
+    frames = {csv: pd.read_csv(results_dir / csv) for csv in ("recipe_online.csv", "robotics.csv", "summary.csv")}
+    found = []
+    for label, sources in ONLINE_ROWS.items():
+        for task, budget in ONLINE_TASKS.items():
+            source = sources[task in LONG_EPISODE_TASKS]
+            if source is None:
+                continue
+            runs = frames[source[0]]
+            runs = runs[(runs["algo"] == source[1]) & (runs["env"] == task) & (runs["timesteps"] == budget)]
+            runs = runs.sort_values("budget").drop_duplicates("seed")
+            cpu = runs["cpu_seconds"] if "cpu_seconds" in runs else float("nan")
+            found.append(
+                pd.DataFrame(dict(configuration=label, task=task, seed=runs["seed"], success=runs["success_rate"], cpu=cpu))
+            )
+    return pd.concat(found, ignore_index=True)
+
+
+def online_table(results: pd.DataFrame) -> str:
+    """
+    :param results: :func:`online_results`
+    :return: the Markdown table of the online suite: a row per configuration, a column per task, the greedy success
+        at the budget, mean ± std (seeds), and the mean CPU seconds per seed where every run records them
+    """
+    rows = []
+    for label in ONLINE_ROWS:
+        row = {"configuration": label}
+        for task in ONLINE_TASKS:
+            runs = results[(results["configuration"] == label) & (results["task"] == task)]
+            cell = f"{seeds_cell(runs['success'], 2)} ({len(runs)})" if len(runs) else "-"
+            if len(runs) and runs["cpu"].notna().all():
+                cell += f", {runs['cpu'].mean():.0f} s"
+            row[task] = cell
+        rows.append(row)
+    return markdown_table(rows, ["configuration", *ONLINE_TASKS])
+
+
+def plot_online(results: pd.DataFrame, path: Path) -> None:
+    """
+    :param results: :func:`online_results`
+    :param path: the PNG file: a panel per task, every seed's success at the budget per configuration
+    """
+    labels = list(ONLINE_ROWS)
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
+    for ax, task in zip(axes.flat, ONLINE_TASKS, strict=True):
+        runs = results[results["task"] == task]
+        ax.scatter(runs["success"], [labels.index(name) for name in runs["configuration"]], s=18)
+        ax.set_yticks(range(len(labels)), labels if ax in axes[:, 0] else [""] * len(labels), fontsize=8)
+        ax.set_ylim(len(labels) - 0.5, -0.5)
+        ax.set_xlim(-0.05, 1.05)
+        ax.set_title(f"{task}, {ONLINE_TASKS[task]:.0e} steps", fontsize=10)
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("success at the budget (each seed)")
+    fig.suptitle("The online suite: the defaults, their alternatives and the anchors")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """
     Write docs/recipe.md's tables and figures.
@@ -281,6 +371,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         pd.read_csv(args.results / "ogbench.csv"), pd.read_csv(args.results / "screen_offline_fetchreach.csv")
     )
     write_between_markers(offline, args.doc, OFFLINE_BEGIN, OFFLINE_END)
+    online = online_results(args.results)
+    plot_online(online, args.figures / "recipe_online.png")
+    write_between_markers(online_table(online), args.doc, ONLINE_BEGIN, ONLINE_END)
     collapse = args.results / "collapse_offline.csv"
     if collapse.exists():
         rows = pd.read_csv(collapse)
