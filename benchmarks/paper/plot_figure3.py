@@ -186,11 +186,12 @@ def results_section(summary: pd.DataFrame, figure_dir: Path, tag: str | None = N
         *commands,
         "```",
         "",
-        "runs, for each seed S, these zoo commands (`-params`: the warm-up settings scaled to the budget, see",
-        "`benchmarks/paper/figure3.py`):",
+        f"runs, for each seed S, a zoo command per row of the table ({len(zoo_commands)}), the first of them below; the",
+        "others change `--algo`, `--env`, `-conf` and `-params` (the warm-up settings scaled to the budget), as",
+        "`benchmarks/paper/figure3.py`'s `zoo_command` writes them:",
         "",
         "```text",
-        *zoo_commands,
+        zoo_commands[0],
     ]
     lines += ["```", end]
     return "\n".join(lines)
