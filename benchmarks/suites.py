@@ -145,22 +145,22 @@ def _screen_runs() -> tuple[Command, ...]:
     return tuple(runs)
 
 
-# The online finalists for the defaults (figure3's rows), on the full suite with 3 seeds
+# The online finalists for the defaults (figure3's rows): no weights, WGCSL's weights, discounted relabeling
 RECIPE_FINALISTS = ("screen_gcsl", "screen_wgcsl", "screen_gcsl_discount_auto")
-# The full online suite: (budget, evaluation frequency, envs)
+# The full online suite's 50-step tasks: (budget, evaluation frequency, envs). Its point mazes are the robotics suite's
+# rows (robotics.csv: WGCSL's weights with half the updates, which GCSL's defaults train there, without the weights,
+# and TD3 + SB3 HER)
 RECIPE_ONLINE = (
-    ("100000", "10000", ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0", "PointMaze_UMaze-v3")),
+    ("100000", "10000", ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLanderContinuous-v0")),
     ("20000", "5000", ("FetchReach-v4",)),
-    ("200000", "10000", ("PointMaze_Medium-v3",)),
 )
 
 
 def _recipe_runs() -> tuple[Command, ...]:
     """
-    :return: the full suite's online runs: each finalist on every task, 3 seeds (one command per seed and budget);
-        one TD3 + SB3 HER seed on PointMaze_UMaze-v3 beside them (the CPU ratio on the same machine); FetchPush-v4 at
-        1e6, one seed, with the defaults and WGCSL's weights. The offline suite's runs are the ogbench suite's and
-        recipe-screen's (FetchReach-v4 offline).
+    :return: the full suite's online runs on its 50-step tasks: each finalist, 3 seeds (one command per seed and
+        budget); FetchPush-v4 at 1e6, one seed, with the defaults and WGCSL's weights. The point mazes' runs are the
+        robotics suite's; the offline suite's are the ogbench suite's and recipe-screen's (FetchReach-v4 offline).
     """
 
     def figure3(algos: Sequence[str], seed: int, timesteps: str, eval_freq: str, envs: Sequence[str]) -> Command:
@@ -171,7 +171,6 @@ def _recipe_runs() -> tuple[Command, ...]:
         )  # fmt: skip
 
     runs = [figure3(RECIPE_FINALISTS, seed, *budget) for seed in range(3) for budget in RECIPE_ONLINE]
-    runs.append(figure3(("td3_sb3her",), 0, "100000", "10000", ("PointMaze_UMaze-v3",)))
     runs.append(figure3(("screen_gcsl", "screen_wgcsl"), 0, "1000000", "50000", ("FetchPush-v4",)))
     return tuple(runs)
 
@@ -485,9 +484,9 @@ SUITES: dict[str, Suite] = {
         tables=(("plot_recipe",),),
     ),
     "recipe": Suite(
-        "The defaults' finalists on the full online suite (the paper's tasks and PointMaze_UMaze-v3 at 1e5, "
-        "FetchReach-v4 at 2e4, PointMaze_Medium-v3 at 2e5), 3 seeds, TD3 + SB3 HER beside them, FetchPush-v4 at 1e6 "
-        "(docs/recipe.md); the offline suite is the ogbench suite's",
+        "The defaults' finalists on the full online suite's 50-step tasks (the paper's tasks at 1e5, FetchReach-v4 at "
+        "2e4), 3 seeds, FetchPush-v4 at 1e6 (docs/recipe.md); the point mazes are the robotics suite's runs, the "
+        "offline suite is the ogbench suite's",
         runs=_recipe_runs(),
         tables=(("plot_recipe",),),
     ),

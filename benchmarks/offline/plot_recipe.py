@@ -283,6 +283,7 @@ ONLINE_ROWS: Mapping[str, tuple[tuple[str, str] | None, tuple[str, str] | None]]
     "WGCSL's weights (`advantage_weights=True`)": (("recipe_online.csv", "screen_wgcsl"), ("robotics.csv", "wgcsl_half")),
     "discounted relabeling": (("recipe_online.csv", "screen_gcsl_discount_auto"), None),
     "the paper's configuration (a 2e5 run at 1e5)": (("summary.csv", "gcsl"), None),
+    "TD3-HER (paper)": (("summary.csv", "td3"), None),
     "TD3 + SB3 HER": (("summary.csv", "td3_sb3her"), ("robotics.csv", "td3_sb3her")),
     "SAC + SB3 HER": (None, ("robotics.csv", "sac_sb3her")),
 }
