@@ -1,12 +1,14 @@
 """GCSL's ``advantage_weights``: WGCSL's weights by default on long time limits, their schedule, and who pins them."""
 
+import inspect
+
 import gymnasium as gym
 import pytest
 import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_gcsl import GCSL, HGCSL, WGCSL
-from sb3_gcsl.common.advantage_weights import LONG_HORIZON
+from sb3_gcsl.common.advantage_weights import LONG_HORIZON, AdvantageWeighting
 from sb3_gcsl.demonstrations import rollout_episodes
 from sb3_gcsl.presets import PRESETS, get_preset
 from tests.goal_envs import LONG_HORIZON_ENV, small_gcsl_kwargs
@@ -93,3 +95,11 @@ def test_offline_defaults_and_presets_weigh_nothing():
 def test_bad_choices_are_refused(build, error, match):
     with pytest.raises(error, match=match):
         build()
+
+
+def test_wgcsl_exposes_the_settings_gcsl_uses():
+    """WGCSL's arguments are the weights' settings, with the same defaults as GCSL's ``advantage_weights=True``."""
+    settings = inspect.signature(AdvantageWeighting._set_advantage_settings).parameters
+    exposed = inspect.signature(WGCSL.__init__).parameters
+    assert [name for name in settings if name != "self"] == [name for name in exposed if name in settings and name != "self"]
+    assert all(exposed[name].default == settings[name].default for name in settings if name != "self")

@@ -122,19 +122,30 @@ def plot_screen(results: pd.DataFrame, path: Path) -> None:
     :param results: :func:`final_results`
     :param path: the PNG file: a panel per task, every seed's final success per configuration
     """
-    configurations = list(dict.fromkeys(CONFIGURATIONS.values()))
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7), sharex=True)
-    for ax, column in zip(axes.flat, TASKS.values(), strict=True):
-        runs = results[results["column"] == column]
-        ax.scatter(runs["success"], [configurations.index(name) for name in runs["configuration"]], s=18)
-        ax.set_yticks(range(len(configurations)), configurations if ax in axes[:, 0] else [""] * len(configurations))
-        ax.set_ylim(len(configurations) - 0.5, -0.5)
+    panels = [(column, results[results["column"] == column]) for column in TASKS.values()]
+    labels = list(dict.fromkeys(CONFIGURATIONS.values()))
+    _plot_seeds(panels, labels, "final success (each seed)", "Candidates for the defaults on the short suite", path)
+
+
+def _plot_seeds(panels: Sequence[tuple[str, pd.DataFrame]], labels: list[str], xlabel: str, title: str, path: Path) -> None:
+    """
+    :param panels: six (title, runs) pairs, the runs with ``configuration`` and ``success`` columns
+    :param labels: the configurations, top to bottom
+    :param xlabel: the x axis' label
+    :param title: the figure's title
+    :param path: the PNG file: a panel per pair, a dot per run at its success, a line per configuration
+    """
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7), sharex=True)
+    for ax, (panel, runs) in zip(axes.flat, panels, strict=True):
+        ax.scatter(runs["success"], [labels.index(name) for name in runs["configuration"]], s=18)
+        ax.set_yticks(range(len(labels)), labels if ax in axes[:, 0] else [""] * len(labels), fontsize=8)
+        ax.set_ylim(len(labels) - 0.5, -0.5)
         ax.set_xlim(-0.05, 1.05)
-        ax.set_title(column, fontsize=10)
+        ax.set_title(panel, fontsize=10)
         ax.grid(alpha=0.3)
     for ax in axes[-1]:
-        ax.set_xlabel("final success (each seed)")
-    fig.suptitle("Candidates for the defaults on the short suite")
+        ax.set_xlabel(xlabel)
+    fig.suptitle(title)
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -337,21 +348,9 @@ def plot_online(results: pd.DataFrame, path: Path) -> None:
     :param results: :func:`online_results`
     :param path: the PNG file: a panel per task, every seed's success at the budget per configuration
     """
-    labels = list(ONLINE_ROWS)
-    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
-    for ax, task in zip(axes.flat, ONLINE_TASKS, strict=True):
-        runs = results[results["task"] == task]
-        ax.scatter(runs["success"], [labels.index(name) for name in runs["configuration"]], s=18)
-        ax.set_yticks(range(len(labels)), labels if ax in axes[:, 0] else [""] * len(labels), fontsize=8)
-        ax.set_ylim(len(labels) - 0.5, -0.5)
-        ax.set_xlim(-0.05, 1.05)
-        ax.set_title(f"{task}, {ONLINE_TASKS[task]:.0e} steps", fontsize=10)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("success at the budget (each seed)")
-    fig.suptitle("The online suite: the defaults, their alternatives and the anchors")
-    fig.tight_layout()
-    save_figure(fig, path)
+    panels = [(f"{task}, {budget:.0e} steps", results[results["task"] == task]) for task, budget in ONLINE_TASKS.items()]
+    title = "The online suite: the defaults, their alternatives and the anchors"
+    _plot_seeds(panels, list(ONLINE_ROWS), "success at the budget (each seed)", title, path)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
