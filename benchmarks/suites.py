@@ -353,7 +353,7 @@ SUITES: dict[str, Suite] = {
                 "trpo",
             ),
         ),
-        tables=(("plot_figure3", "--budgets", "15000"),),
+        tables=(("plot_figure3", "--budgets", "15000", "--results", "docs/notes/figure3_small_budget.md"),),
     ),
     "ablations": Suite(
         "The paper's Figures 5 and 7: GCSL's ablations at 2e5 steps, 3 seeds (docs/RESULTS.md)",

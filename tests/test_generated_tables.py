@@ -38,12 +38,14 @@ def test_soak_table_is_the_csv():
     assert plot_soak.table(rows) == between(DOCS / "reliability.md", plot_soak.BEGIN, plot_soak.END)
 
 
-@pytest.mark.parametrize("tag, budgets", [("paper", [200_000, 1_000_000]), (None, [15_000])])
-def test_figure3_sections_are_the_csv(tag, budgets):
+@pytest.mark.parametrize(
+    "tag, budgets, page", [("paper", [200_000, 1_000_000], "RESULTS.md"), (None, [15_000], "notes/figure3_small_budget.md")]
+)
+def test_figure3_sections_are_the_csv(tag, budgets, page):
     summary = plot_figure3.select(pd.read_csv(RESULTS_DIR / "summary.csv"), budgets)
-    section = plot_figure3.results_section(summary, DOCS / "figures", tag)
+    section = plot_figure3.results_section(summary, DOCS / "figures", tag, (DOCS / page).parent)
     begin, end = plot_figure3.markers(tag)
-    text = (DOCS / "RESULTS.md").read_text()
+    text = (DOCS / page).read_text()
     assert section == text[text.index(begin) : text.index(end) + len(end)]
 
 

@@ -138,11 +138,12 @@ def benchmark_commands(summary: pd.DataFrame, eval_freq: int) -> tuple[list[str]
     return commands, zoo_commands
 
 
-def results_section(summary: pd.DataFrame, figure_dir: Path, tag: str | None = None) -> str:
+def results_section(summary: pd.DataFrame, figure_dir: Path, tag: str | None = None, doc_dir: Path = REPO / "docs") -> str:
     """
     :param summary: the rows of ``summary.csv`` of one budget per (algo, env)
-    :param figure_dir: where the PNGs are, for links relative to ``docs/``
+    :param figure_dir: where the PNGs are
     :param tag: the section's name (``None``: the first section)
+    :param doc_dir: the folder of the page the section goes into (the figures' links are relative to it)
     :return: the generated Markdown (tables, budgets, machine, commands)
     """
     begin, end = markers(tag)
@@ -174,8 +175,8 @@ def results_section(summary: pd.DataFrame, figure_dir: Path, tag: str | None = N
     commands, zoo_commands = benchmark_commands(summary, eval_freq)
     lines += [
         "",
-        f"![success rate]({os.path.relpath(figure_dir / figure_name(tag, 'success'), REPO / 'docs')})",
-        f"![final distance]({os.path.relpath(figure_dir / figure_name(tag, 'distance'), REPO / 'docs')})",
+        f"![success rate]({os.path.relpath(figure_dir / figure_name(tag, 'success'), doc_dir)})",
+        f"![final distance]({os.path.relpath(figure_dir / figure_name(tag, 'distance'), doc_dir)})",
         "",
         f"Machine: {machines_text(summary)}. Budget: {budget_text} env steps per run (the env steps column), evaluated "
         f"every {eval_freq:,} steps; seeds {', '.join(str(seed) for seed in seeds)} (the seeds column says how many).",
@@ -261,7 +262,8 @@ def main() -> None:
         parser.error(f"{args.summary} has no Figure 3 runs of the budgets {args.budgets}")
     for metric, (_, suffix) in METRICS.items():
         plot_metric(summary, metric, args.figure_dir / figure_name(args.tag, suffix))
-    write_results(results_section(summary, args.figure_dir, args.tag), args.results, args.tag)
+    section = results_section(summary, args.figure_dir, args.tag, args.results.resolve().parent)
+    write_results(section, args.results, args.tag)
 
 
 if __name__ == "__main__":
