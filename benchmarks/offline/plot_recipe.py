@@ -297,6 +297,9 @@ ONLINE_ROWS: Mapping[str, tuple[tuple[str, str] | None, tuple[str, str] | None]]
     "TD3-HER (paper)": (("summary.csv", "td3"), None),
     "TD3 + SB3 HER": (("summary.csv", "td3_sb3her"), ("robotics.csv", "td3_sb3her")),
     "SAC + SB3 HER": (None, ("robotics.csv", "sac_sb3her")),
+    # The CPU ratio measured in one session: gcsl.yml's entry as it is and TD3 + SB3 HER, side by side
+    "defaults, beside the next row": (None, ("recipe_online.csv", "gcsl_defaults")),
+    "TD3 + SB3 HER, beside the row above": (None, ("recipe_online.csv", "td3_sb3her")),
 }
 
 

@@ -131,12 +131,14 @@ EVERY_STEP = (("train_freq", "None"), ("gradient_steps", "-1"))
 HALF_UPDATES = (("train_freq", "2"), ("gradient_steps", "1"))
 METHODS = {
     method.name: replace(method, params=(*method.params, *NO_WEIGHTS))
-    if method.algo == "gcsl" and not method.evaluates
+    if method.algo == "gcsl" and not method.evaluates and method.name != "gcsl_defaults"
     else method
     for method in (
         Method("gcsl", "gcsl", "GCSL"),
         Method("td3", "td3", "TD3-HER (paper)"),
         Method("td3_sb3her", "td3", "TD3 + SB3 HER"),
+        # gcsl.yml's entry as it is: on the gymnasium-robotics tasks the library's defaults (on the mazes WGCSL's weights)
+        Method("gcsl_defaults", "gcsl", "GCSL's defaults", "gcsl"),
         Method("trpo", "trpo", "TRPO"),
         Method("sac_sb3her", "sac", "SAC + SB3 HER"),
         # Candidate changes for the gymnasium-robotics tasks, measured against the defaults (docs/robotics.md)
