@@ -147,7 +147,7 @@ def test_the_offline_defaults_learn_an_ogbench_maze(tmp_path):
     """
     docs/ogbench.md's snippet, seeded (``tests/ogbench_runs.py``): the offline defaults, 100 episodes of
     pointmaze-medium-navigate, 5,000 gradient steps. Measured with this test's code, seeds 0-2: 0.40, 0.56, 0.60;
-    the online defaults on the same data and budget: 0.12, 0.00, 0.08. The zero action reaches none of the 5 tasks'
-    goals. The threshold 0.25 keeps a margin under the worst seed.
+    3 bins without weights (the online head) on the same data and budget: 0.12, 0.00, 0.08. The zero action reaches
+    none of the 5 tasks' goals. The threshold 0.25 keeps a margin under the worst seed.
     """
     assert medium_maze_success(GCSL, tmp_path) >= 0.25

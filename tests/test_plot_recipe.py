@@ -63,7 +63,7 @@ def test_the_offline_table_takes_the_budgets_last_step_and_the_largest_fall_afte
     cells = {line.split(" | ")[0].lstrip("| "): line.split(" | ")[1:] for line in table[2:]}
     assert cells["offline defaults"][0] == "70.0 ± 10.0 (2)" and cells["offline defaults"][-1].startswith("100.0 (1)")
     assert cells["offline defaults: largest fall after 25k"][0] == "10"  # seed 0: 90 at 25k, 80 at the end
-    assert cells["online defaults (3 bins)"][0] == "40.0 (1)"
+    assert cells["3 bins, no weights"][0] == "40.0 (1)"
 
 
 def test_the_online_table_takes_the_defaults_runs_by_episode_length(tmp_path: Path):

@@ -53,7 +53,7 @@ SNIPPET_BEGIN, SNIPPET_END = "<!-- ogbench-snippet:begin -->", "<!-- ogbench-sni
 # The variant whose arguments are GCSL.from_demonstrations's defaults (tests/test_offline_defaults.py checks it)
 OFFLINE_DEFAULTS_VARIANT = "time-varying-9bins-future-ema"
 SNIPPET_DATASET = "pointmaze-medium-navigate-v0"
-SNIPPET_LABELS = {OFFLINE_DEFAULTS_VARIANT: "offline defaults", "time-varying": "online defaults"}
+SNIPPET_LABELS = {OFFLINE_DEFAULTS_VARIANT: "offline defaults", "time-varying": "3 bins, no weights"}
 
 
 def select(results: pd.DataFrame, batch_size: int | None = None) -> pd.DataFrame:

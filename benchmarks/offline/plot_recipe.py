@@ -217,7 +217,7 @@ def plot_collapse(rows: pd.DataFrame, path: Path) -> None:
 # The offline suite's rows: a configuration's variant in ogbench.csv and in screen_offline_fetchreach.csv
 OFFLINE_ROWS: Mapping[str, tuple[str, str]] = {
     "offline defaults": ("time-varying-9bins-future-ema", "offline-defaults"),
-    "online defaults (3 bins)": ("time-varying", "zoo"),
+    "3 bins, no weights": ("time-varying", "zoo"),
     "5 bins": ("time-varying-5bins", "5bins"),
     "Gaussian head": ("gaussian-512", "gaussian"),
 }
