@@ -44,7 +44,8 @@ class GCSL(OfflineTraining, AdvantageWeighting, OffPolicyAlgorithm):
     Paper: "Learning to Reach Goals via Iterated Supervised Learning", Ghosh et al., ICLR 2021
     (https://arxiv.org/abs/1912.06088). Algorithm 1: run the goal-conditioned policy for an episode, store it,
     relabel every (s_t, a_t) with a state s_{t+h} the episode actually reached (``GCSLReplayBuffer``), and maximise
-    log pi(a_t | s_t, s_{t+h} [, h]) over the buffer. No reward and no value function are used.
+    log pi(a_t | s_t, s_{t+h} [, h]) over the buffer. No reward and no value function are used, except where
+    ``advantage_weights`` weighs the tuples by WGCSL's weights (by default on episodes longer than 100 steps).
     Defaults follow the authors' code: [400, 300] ReLU MLP over 3 bins per action dimension, Adam 5e-4,
     batch 256, one gradient step per env step done after each episode, uniform random actions for the first
     10,000 steps.
