@@ -12,6 +12,7 @@ from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
+from stable_baselines3.common.utils import LinearSchedule
 
 import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
 from sb3_gcsl import GCSL, GCSLReplayBuffer
@@ -438,6 +439,30 @@ def test_train_offline_stops_when_a_callback_says_so():
 
     model.train_offline(100, callback=StopAt())
     assert model._n_updates == 7
+
+
+def test_train_offline_schedule_runs_over_the_total_in_segments(tmp_path):
+    def trained(segments: tuple[int, ...], total: int | None) -> GCSL:
+        model = GCSL("MultiInputPolicy", "PointGoal-v0", seed=0, learning_rate=LinearSchedule(1e-3, 0.0, 1.0), **SMALL)
+        model.add_demonstrations(point_episodes(3))
+        for steps in segments:
+            model.train_offline(steps, batch_size=16, total_gradient_steps=total)
+        return model
+
+    one_call = trained((20,), None)
+    # the last step's rate: the schedule at the remaining progress 1 - 19 / 20
+    assert one_call.policy.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3 / 20)
+    segments = trained((8, 12), 20)
+    for ours, theirs in zip(one_call.policy.parameters(), segments.policy.parameters(), strict=True):
+        assert th.equal(ours, theirs)
+    # without a total each call runs the whole schedule
+    restarted = trained((8, 12), None)
+    assert restarted.policy.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3 / 12)
+    # the steps done are saved with the model, so a checkpoint goes on where the schedule stood
+    segments.save(tmp_path / "model")
+    assert GCSL.load(tmp_path / "model")._n_updates == 20
+    with pytest.raises(ValueError, match="total_gradient_steps"):
+        segments.train_offline(5, total_gradient_steps=0)
 
 
 def test_train_offline_progress_bar_counts_steps_without_the_rich_warning(capsys):

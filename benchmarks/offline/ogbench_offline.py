@@ -9,7 +9,8 @@ and trains ``train_offline`` for ``--gradient-steps`` at ``--batch-size``. At ea
 (those below ``--gradient-steps``) and at the last one it is evaluated with OGBench's protocol (``evaluate_ogbench``:
 OGBench's 5 evaluation tasks, greedy actions, success = OGBench's ``info["success"]`` at the episode's last step,
 overall = the mean of the tasks' rates): ``--eval-episodes`` episodes per task at the last step (50, as OGBench),
-``--curve-episodes`` at the earlier ones (10: a cheaper learning curve). Evaluation goals are the same for every
+``--curve-episodes`` at the earlier ones (10: a cheaper learning curve) unless they are at ``--precise-from`` steps or
+later. Evaluation goals are the same for every
 variant and checkpoint of a seed (NumPy and the env seeded with ``EVAL_SEED_OFFSET + seed``).
 
 Variants (:data:`VARIANTS`):
@@ -39,6 +40,9 @@ Variants (:data:`VARIANTS`):
   (``ema_decay=0.999``); its trained weights are those of ``time-varying-5bins`` on the same seed and evaluation steps;
 - ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``: the offline defaults
   (``GCSL.from_demonstrations``'s arguments, ``sb3_gcsl.common.offline.OFFLINE_DEFAULTS``);
+- ``time-varying-9bins-future-ema-decay``: the offline defaults with the learning rate decaying linearly from 5e-4 to
+  0 over the run's ``--gradient-steps`` (``learning_rate=LinearSchedule(5e-4, 0.0, 1.0)``, SB3's schedule; the
+  schedule runs over ``train_offline(total_gradient_steps=...)``, so the resumed segments follow one schedule);
 - ``time-varying-5bins-sampled``: ``time-varying-5bins`` (the same training) evaluated with actions sampled from the
   policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
 - ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead from a mixture of 8 Gaussians;
@@ -95,6 +99,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from stable_baselines3.common.utils import LinearSchedule
+
 from benchmarks.common import (
     EVAL_EPISODES,
     EVAL_SEED_OFFSET,
@@ -144,6 +150,15 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
     "time-varying-9bins-future-ema": (
         GCSL,
         dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999),
+    ),
+    "time-varying-9bins-future-ema-decay": (
+        GCSL,
+        dict(
+            policy_kwargs=dict(n_bins=9),
+            replay_buffer_kwargs=dict(goal_sampling="future"),
+            ema_decay=0.999,
+            learning_rate=LinearSchedule(5e-4, 0.0, 1.0),
+        ),
     ),
 }
 # GCSL's variants weigh no sample by a value (advantage_weights=None would turn WGCSL's weights on, OGBench's time limits
@@ -477,7 +492,7 @@ def train_and_evaluate(run: Run, args: argparse.Namespace) -> list[dict[str, Any
                 add_data(model)
             model.set_random_seed(run.seed + at)  # the same segment from a checkpoint or in one go
             start = time.perf_counter()
-            model.train_offline(target - at, log_interval=0)
+            model.train_offline(target - at, log_interval=0, total_gradient_steps=args.gradient_steps)
             train_seconds += time.perf_counter() - start
             at = target
             path = checkpoint_path(folder, target)
@@ -485,7 +500,8 @@ def train_and_evaluate(run: Run, args: argparse.Namespace) -> list[dict[str, Any
             model.save(tmp)
             os.replace(tmp, path)
             write_json({"train_seconds": train_seconds}, path.with_suffix(".json"))
-        n_episodes = args.eval_episodes if target == targets[-1] else args.curve_episodes
+        precise = target == targets[-1] or (args.precise_from is not None and target >= args.precise_from)
+        n_episodes = args.eval_episodes if precise else args.curve_episodes
         start = time.perf_counter()
         result = evaluate_ogbench(
             model,
@@ -561,6 +577,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--eval-at", nargs="+", type=positive_int, default=[10_000, 25_000, 50_000], help="evaluation steps")
     parser.add_argument("--eval-episodes", type=positive_int, default=EVAL_EPISODES, help="per task, at the last step")
     parser.add_argument("--curve-episodes", type=positive_int, default=10, help="per task, at the earlier steps")
+    parser.add_argument("--precise-from", type=positive_int, help="evaluate with --eval-episodes from this step on")
     parser.add_argument("--dataset-episodes", type=positive_int, help="use the first N episodes (default: all)")
     parser.add_argument("--data-dir", type=Path, default=LOG_ROOT / "data", help="the datasets (<name>.npz)")
     parser.add_argument("--log-dir", type=Path, default=LOG_ROOT, help="the runs' checkpoints")

@@ -133,6 +133,7 @@ class OfflineTraining:
         log_interval: int = 1000,
         tb_log_name: str = "GCSL_offline",
         progress_bar: bool = False,
+        total_gradient_steps: int | None = None,
     ) -> SelfOffline:
         """
         GCSL's supervised update on what the replay buffer holds (e.g. after ``add_demonstrations``), with no env
@@ -149,10 +150,15 @@ class OfflineTraining:
             the interval), with ``train/n_updates`` as the step; 0 dumps once at the end
         :param tb_log_name: name of the tensorboard run
         :param progress_bar: display a progress bar of the gradient steps (tqdm and rich)
+        :param total_gradient_steps: the gradient steps a learning-rate schedule runs over (its remaining progress from
+            1 to 0), counted from the model's first update (``model._n_updates``, saved with it), so that training in
+            segments, or on from a checkpoint, follows one schedule; None: this call's ``gradient_steps``
         :return: the trained model
         """
         check_int("gradient_steps", gradient_steps, low=1)
         check_int("log_interval", log_interval)
+        if total_gradient_steps is not None:
+            check_int("total_gradient_steps", total_gradient_steps, low=1)
         batch_size = self.batch_size if batch_size is None else batch_size
         check_int("batch_size", batch_size, low=1)
         if self.replay_buffer is None or not self._has_finished_episode():
@@ -167,7 +173,13 @@ class OfflineTraining:
                 "offline (docs/recipe.md).",
                 stacklevel=2,
             )
-        offline_training_loop(self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar)
+        if total_gradient_steps is None:
+            first, total_gradient_steps = 0, gradient_steps
+        else:
+            first = self._n_updates  # type: ignore[attr-defined]
+        offline_training_loop(
+            self, gradient_steps, batch_size, callback, log_interval, tb_log_name, progress_bar, (first, total_gradient_steps)
+        )
         return self
 
 
@@ -179,11 +191,13 @@ def offline_training_loop(
     log_interval: int,
     tb_log_name: str,
     progress_bar: bool,
+    schedule: tuple[int, int],
 ) -> None:
     """
     ``GCSL.train_offline``'s loop (its arguments checked): ``gradient_steps`` calls of ``model.train(1)``, each
     followed by one ``callback.on_step()`` (whose ``locals`` hold the ``model``); the ``train/*`` values are averaged
-    over each ``log_interval`` steps and dumped with the total number of gradient steps as the x-axis.
+    over each ``log_interval`` steps and dumped with the total number of gradient steps as the x-axis. ``schedule`` is
+    (the schedule's steps already done, its length): the first step's remaining progress is 1 - done / length.
     """
     if not model._custom_logger:
         model._logger = configure_logger(model.verbose, model.tensorboard_log, tb_log_name, True)
@@ -197,7 +211,7 @@ def offline_training_loop(
     n_summed = 0
     callback.on_training_start(locals(), globals())
     for step in range(gradient_steps):
-        model._current_progress_remaining = 1.0 - step / gradient_steps  # a learning rate schedule runs over the steps
+        model._current_progress_remaining = max(0.0, 1.0 - (schedule[0] + step) / schedule[1])
         model.train(gradient_steps=1, batch_size=batch_size)
         # train() records the values of its one step: average them over the log interval, as train(n) does over n
         for key, value in logger.name_to_value.items():
