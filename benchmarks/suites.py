@@ -13,6 +13,8 @@ Command = tuple[str, ...]
 
 PAPER_ENVS = ("GoalFourRooms-v0", "GoalLunarLanderContinuous-v0", "GoalLunarLander-v0")
 FIGURE7_ENVS = ("GoalFourRooms-v0", "GoalPusher-v0", "GoalLunarLander-v0")
+POINT_MAZE_DATASETS = ("pointmaze-medium-navigate-v0", "pointmaze-large-navigate-v0", "pointmaze-medium-stitch-v0")
+OGBENCH_DATASETS = (*POINT_MAZE_DATASETS, "cube-single-play-v0")  # benchmarks.offline.ogbench_offline.DATASETS
 # The rows of benchmarks/results/robotics.csv: env -> (budget, {algo: seeds})
 ROBOTICS_RUNS = {
     "PointMaze_UMaze-v3": (
@@ -437,12 +439,30 @@ SUITES: dict[str, Suite] = {
                     "40000",
                 )
                 for seed in ("0", "1", "2")
-                for dataset in (
-                    "pointmaze-medium-navigate-v0",
-                    "pointmaze-large-navigate-v0",
-                    "pointmaze-medium-stitch-v0",
-                    "cube-single-play-v0",
+                for dataset in OGBENCH_DATASETS
+            ),
+            # The same with the learning rate decaying linearly to 0, every evaluation from 25,000 steps on with 50
+            # episodes per task
+            *(
+                (
+                    "ogbench_offline",
+                    "--datasets",
+                    dataset,
+                    "--seeds",
+                    seed,
+                    "--variants",
+                    "time-varying-9bins-future-ema-decay",
+                    "--eval-at",
+                    "10000",
+                    "20000",
+                    "25000",
+                    "30000",
+                    "40000",
+                    "--precise-from",
+                    "25000",
                 )
+                for seed in ("0", "1", "2")
+                for dataset in OGBENCH_DATASETS
             ),
             # docs/ogbench.md's snippet: its 100 episodes and 5,000 steps, the offline and the online defaults
             (
@@ -528,6 +548,37 @@ SUITES: dict[str, Suite] = {
                 ("time-varying-5bins", "time-varying-5bins-ema", "time-varying-5bins-sampled"),
                 ("time-varying-9bins-future", "time-varying-9bins-future-ema"),
             )
+        ),
+        tables=(("plot_recipe",),),
+    ),
+    "offline-fall": Suite(
+        "Is the offline fall after 25,000 steps evaluation noise: the ogbench suite's offline-defaults runs with a "
+        "constant learning rate, their checkpoints at 25,000, 30,000 and 40,000 steps evaluated again with 50 episodes "
+        "per task, as the last step and the decaying rate's runs are, on the point mazes (run the ogbench suite first: "
+        "these read its checkpoints in logs/ogbench; docs/recipe.md)",
+        runs=tuple(
+            (
+                "ogbench_offline",
+                "--datasets",
+                dataset,
+                "--variants",
+                "time-varying-9bins-future-ema",
+                "--seeds",
+                seed,
+                "--gradient-steps",
+                "40000",
+                "--eval-at",
+                "25000",
+                "30000",
+                "--eval-episodes",
+                "50",
+                "--curve-episodes",
+                "50",
+                "--output",
+                "benchmarks/results/collapse_eval.csv",
+            )
+            for seed in ("0", "1", "2")
+            for dataset in POINT_MAZE_DATASETS
         ),
         tables=(("plot_recipe",),),
     ),

@@ -182,3 +182,9 @@ def test_subgoal_statistics_are_exact():
     stats = subgoal_statistics([(positions, subgoals)], data, subgoal_steps=1, reach_distance=0.5)
     # To the data: 0, 1, 3; agent to subgoal: 1, 4, 3; reached within 1 step: yes (step 1 at the subgoal), no, no
     assert stats == {"subgoal_to_data": 1.0, "subgoal_distance": 3.0, "reached": pytest.approx(1 / 3)}
+
+
+def test_the_suites_list_the_benchmarks_datasets():
+    from benchmarks.suites import OGBENCH_DATASETS
+
+    assert OGBENCH_DATASETS == ogbench_offline.DATASETS

@@ -66,6 +66,34 @@ def test_the_offline_table_takes_the_budgets_last_step_and_the_largest_fall_afte
     assert cells["3 bins, no weights"][0] == "40.0 (1)"
 
 
+def test_the_fall_counts_only_evaluations_with_50_episodes_from_25k_on():
+    def row(variant: str, seed: int, steps: int, overall: float, episodes: int) -> dict:
+        return dict(dataset="pointmaze-medium-navigate-v0", dataset_episodes=1000, batch_size=256, variant=variant,
+                    seed=seed, gradient_steps=steps, overall=overall, eval_episodes=episodes)  # fmt: skip
+
+    constant, decay = "time-varying-9bins-future-ema", "time-varying-9bins-future-ema-decay"
+    ogbench = pd.DataFrame(
+        [
+            row(constant, 0, 10_000, 0.2, 10), row(constant, 0, 25_000, 0.99, 10), row(constant, 0, 30_000, 0.99, 10),
+            row(constant, 0, 40_000, 0.99, 10), row(constant, 0, 50_000, 0.7, 50),
+            *(row(decay, seed, steps, 0.8 + 0.01 * seed, 50) for seed in (0, 1) for steps in (25_000, 30_000, 40_000)),
+            row(decay, 0, 50_000, 0.8, 50), row(decay, 1, 50_000, 0.75, 50),
+            row(decay, 2, 25_000, 0.9, 50),  # not finished: no fall
+        ]
+    )  # fmt: skip
+    # the constant rate's checkpoints re-evaluated with 50 episodes replace its 10-episode evaluations from 25k on
+    evaluations = pd.DataFrame([row(constant, 0, steps, 0.8, 50) for steps in (25_000, 30_000, 40_000)])
+    falls = plot_recipe.fall_results(ogbench, evaluations)
+    constant_runs = falls[falls["variant"] == constant]
+    assert constant_runs["success"].round(1).tolist() == [20.0, 80.0, 80.0, 80.0, 70.0]
+    table = plot_recipe.fall_table(falls).splitlines()
+    cells = {line.split(" | ")[0].lstrip("| "): line.split(" | ")[1] for line in table[2:]}
+    assert cells["constant learning rate: at 50k"] == "70.0 (1)"
+    assert cells["constant learning rate: fall after 25k (each seed)"] == "10 (10)"
+    assert cells["learning rate decaying to 0: at 50k"] == "77.5 ± 2.5 (2)"
+    assert cells["learning rate decaying to 0: fall after 25k (each seed)"] == "6 (0, 6)"
+
+
 def test_the_online_table_takes_the_defaults_runs_by_episode_length(tmp_path: Path):
     def row(algo: str, env: str, seed: int, budget: int, timesteps: int, success: float, cpu: float | None = 10.0):
         return dict(algo=algo, env=env, seed=seed, budget=budget, timesteps=timesteps, success_rate=success, cpu_seconds=cpu)

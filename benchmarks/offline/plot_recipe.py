@@ -27,6 +27,7 @@ from benchmarks.common import REPO, RESULTS_DIR, markdown_table, save_figure, se
 SCREEN_BEGIN, SCREEN_END = "<!-- recipe-screen:begin -->", "<!-- recipe-screen:end -->"
 COLLAPSE_BEGIN, COLLAPSE_END = "<!-- recipe-collapse:begin -->", "<!-- recipe-collapse:end -->"
 OFFLINE_BEGIN, OFFLINE_END = "<!-- recipe-offline:begin -->", "<!-- recipe-offline:end -->"
+FALL_BEGIN, FALL_END = "<!-- recipe-fall:begin -->", "<!-- recipe-fall:end -->"
 ONLINE_BEGIN, ONLINE_END = "<!-- recipe-online:begin -->", "<!-- recipe-online:end -->"
 FIGURES = REPO / "docs" / "figures"
 SCREEN_GRADIENT_STEPS = 25_000  # the OGBench runs' budget in the recipe-screen suite (screen_offline.csv)
@@ -214,6 +215,96 @@ def plot_collapse(rows: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
+OFFLINE_GRADIENT_STEPS = 50_000  # the offline suite's budgets: OGBench's datasets, FetchReach-v4
+FETCHREACH_GRADIENT_STEPS = 20_000
+FALL_FROM = 25_000  # the collapse target: the final evaluation against the best one from this step on
+# The fall after FALL_FROM steps with 50 episodes per task at every evaluation from there on: the offline defaults'
+# configuration with a constant learning rate (its checkpoints re-evaluated in collapse_eval.csv, its last step in
+# ogbench.csv) and with the rate decaying linearly to 0 (ogbench.csv, --precise-from 25000)
+FALL_CONFIGURATIONS: Mapping[str, str] = {
+    "time-varying-9bins-future-ema": "constant learning rate",
+    "time-varying-9bins-future-ema-decay": "learning rate decaying to 0",
+}
+FALL_STEPS = (25_000, 30_000, 40_000, 50_000)
+PRECISE_EPISODES = 50  # per task: OGBench's final evaluation
+
+
+def fall_results(ogbench: pd.DataFrame, evaluations: pd.DataFrame) -> pd.DataFrame:
+    """
+    :param ogbench: the rows of ``ogbench.csv``
+    :param evaluations: the rows of ``collapse_eval.csv`` (checkpoints of ``ogbench.csv``'s runs re-evaluated)
+    :return: the evaluations of :data:`FALL_CONFIGURATIONS` at the offline suite's budget and batch (the larger
+        evaluation where a step has two), with ``configuration`` and ``success`` (%); from ``FALL_FROM`` on only those
+        with ``PRECISE_EPISODES`` per task
+    """
+    rows = pd.concat([ogbench, evaluations], ignore_index=True)
+    largest = rows.groupby("dataset")["dataset_episodes"].transform("max")
+    rows = rows[
+        rows["variant"].isin(list(FALL_CONFIGURATIONS))
+        & (rows["batch_size"] == 256)
+        & (rows["dataset_episodes"] == largest)
+        & (rows["gradient_steps"] <= OFFLINE_GRADIENT_STEPS)
+    ]
+    key = ["dataset", "variant", "seed", "gradient_steps"]
+    rows = rows.sort_values("eval_episodes").drop_duplicates(key, keep="last")
+    rows = rows[(rows["gradient_steps"] < FALL_FROM) | (rows["eval_episodes"] >= PRECISE_EPISODES)]
+    return rows.assign(configuration=rows["variant"].map(FALL_CONFIGURATIONS), success=100 * rows["overall"]).sort_values(key)
+
+
+def fall_table(rows: pd.DataFrame) -> str:
+    """
+    :param rows: :func:`fall_results`
+    :return: the Markdown table: per configuration the success (%) at the last step, mean ± std (seeds), and the fall
+        from the best evaluation from ``FALL_FROM`` on to the last one, the largest over seeds (each seed's), counting
+        the seeds evaluated precisely at every step of :data:`FALL_STEPS`
+    """
+    from benchmarks.offline.ogbench_offline import DATASETS
+
+    table = []
+    for variant, label in FALL_CONFIGURATIONS.items():
+        last, fall = {"configuration": f"{label}: at 50k"}, {"configuration": f"{label}: fall after 25k (each seed)"}
+        for dataset in DATASETS:
+            runs = rows[(rows["variant"] == variant) & (rows["dataset"] == dataset)]
+            falls = []
+            for _, seed_runs in runs.groupby("seed"):
+                success = seed_runs.set_index("gradient_steps")["success"]
+                if all(step in success for step in FALL_STEPS):
+                    falls.append(success[list(FALL_STEPS)].max() - success[FALL_STEPS[-1]])
+            final = runs[runs["gradient_steps"] == FALL_STEPS[-1]]["success"]
+            last[dataset] = f"{seeds_cell(final, 1)} ({len(final)})" if len(final) else "-"
+            each = ", ".join(f"{value:.0f}" for value in falls)
+            fall[dataset] = f"{max(falls):.0f} ({each})" if falls else "-"
+        table += [last, fall]
+    return markdown_table(table, ["configuration", *DATASETS])
+
+
+def plot_fall(rows: pd.DataFrame, path: Path) -> None:
+    """
+    :param rows: :func:`fall_results`
+    :param path: the PNG file: a panel per dataset, overall success against gradient steps, a line per configuration
+        and seed (filled markers: 50 episodes per task, hollow: 10)
+    """
+    datasets = list(dict.fromkeys(rows["dataset"]))
+    fig, axes = plt.subplots(1, len(datasets), figsize=(4.5 * len(datasets), 3.8), sharey=True, squeeze=False)
+    for (dataset, variant, seed), runs in rows.groupby(["dataset", "variant", "seed"]):
+        ax = axes[0, datasets.index(dataset)]
+        label = f"{FALL_CONFIGURATIONS[variant]}, seed {seed}"
+        style = "-" if variant.endswith("-decay") else "--"
+        ax.plot(runs["gradient_steps"], runs["success"], ls=style, color=f"C{seed}", label=label)
+        precise = runs["eval_episodes"] >= PRECISE_EPISODES
+        for mask, face in ((precise, f"C{seed}"), (~precise, "none")):
+            ax.scatter(runs["gradient_steps"][mask], runs["success"][mask], color=f"C{seed}", facecolors=face, s=18)
+    for ax, dataset in zip(axes[0], datasets, strict=True):
+        ax.axvline(FALL_FROM, color="0.6", lw=0.8)
+        ax.set_title(dataset, fontsize=10)
+        ax.set_xlabel("gradient steps")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("overall success (%)")
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
 # The offline suite's rows: a configuration's variant in ogbench.csv and in screen_offline_fetchreach.csv
 OFFLINE_ROWS: Mapping[str, tuple[str, str]] = {
     "offline defaults": ("time-varying-9bins-future-ema", "offline-defaults"),
@@ -221,9 +312,6 @@ OFFLINE_ROWS: Mapping[str, tuple[str, str]] = {
     "5 bins": ("time-varying-5bins", "5bins"),
     "Gaussian head": ("gaussian-512", "gaussian"),
 }
-OFFLINE_GRADIENT_STEPS = 50_000  # the offline suite's budgets: OGBench's datasets, FetchReach-v4
-FETCHREACH_GRADIENT_STEPS = 20_000
-FALL_FROM = 25_000  # the collapse target: the final evaluation against the best one from this step on
 
 
 def offline_table(ogbench: pd.DataFrame, fetchreach: pd.DataFrame) -> str:
@@ -374,6 +462,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         pd.read_csv(args.results / "ogbench.csv"), pd.read_csv(args.results / "screen_offline_fetchreach.csv")
     )
     write_between_markers(offline, args.doc, OFFLINE_BEGIN, OFFLINE_END)
+    evaluations = args.results / "collapse_eval.csv"
+    if evaluations.exists():
+        falls = fall_results(pd.read_csv(args.results / "ogbench.csv"), pd.read_csv(evaluations))
+        plot_fall(falls, args.figures / "recipe_fall.png")
+        write_between_markers(fall_table(falls), args.doc, FALL_BEGIN, FALL_END)
     online = online_results(args.results)
     plot_online(online, args.figures / "recipe_online.png")
     write_between_markers(online_table(online), args.doc, ONLINE_BEGIN, ONLINE_END)
