@@ -51,6 +51,16 @@ SCREEN_ONLINE = (
 )
 
 
+def _ogbench_curve_runs(variant: str, *extra: str) -> tuple[Command, ...]:
+    """:return: a variant's OGBench runs, one per seed (0-2) and dataset, evaluated every 10,000 steps after 20,000"""
+    evaluations = ("--eval-at", "10000", "20000", "25000", "30000", "40000")
+    return tuple(
+        ("ogbench_offline", "--datasets", dataset, "--seeds", seed, "--variants", variant, *evaluations, *extra)
+        for seed in ("0", "1", "2")
+        for dataset in OGBENCH_DATASETS
+    )
+
+
 def _screen_offline(datasets: Sequence[str], seed: str, variants: Sequence[str], extra: Sequence[str] = ()) -> Command:
     """:return: the recipe screen's OGBench command: 25,000 gradient steps, evaluated at 10,000 and at the end"""
     return (
@@ -421,49 +431,10 @@ SUITES: dict[str, Suite] = {
         "Offline GCSL variants on OGBench's datasets (regenerated), 50,000 gradient steps, 3 seeds (docs/ogbench.md)",
         runs=(
             ("ogbench_offline", "--seeds", "0", "1", "2", "--jobs", "2"),
-            # The offline defaults (GCSL.from_demonstrations's), with evaluations every 10,000 steps after 20,000
-            *(
-                (
-                    "ogbench_offline",
-                    "--datasets",
-                    dataset,
-                    "--seeds",
-                    seed,
-                    "--variants",
-                    "time-varying-9bins-future-ema",
-                    "--eval-at",
-                    "10000",
-                    "20000",
-                    "25000",
-                    "30000",
-                    "40000",
-                )
-                for seed in ("0", "1", "2")
-                for dataset in OGBENCH_DATASETS
-            ),
-            # The same with the learning rate decaying linearly to 0, every evaluation from 25,000 steps on with 50
-            # episodes per task
-            *(
-                (
-                    "ogbench_offline",
-                    "--datasets",
-                    dataset,
-                    "--seeds",
-                    seed,
-                    "--variants",
-                    "time-varying-9bins-future-ema-decay",
-                    "--eval-at",
-                    "10000",
-                    "20000",
-                    "25000",
-                    "30000",
-                    "40000",
-                    "--precise-from",
-                    "25000",
-                )
-                for seed in ("0", "1", "2")
-                for dataset in OGBENCH_DATASETS
-            ),
+            # The offline defaults' configuration with a constant learning rate and with the rate decaying linearly
+            # to 0 (every evaluation from 25,000 steps on with 50 episodes per task)
+            *_ogbench_curve_runs("time-varying-9bins-future-ema"),
+            *_ogbench_curve_runs("time-varying-9bins-future-ema-decay", "--precise-from", "25000"),
             # docs/ogbench.md's snippet: its 100 episodes and 5,000 steps, the offline and the online defaults
             (
                 "ogbench_offline",
