@@ -60,7 +60,7 @@ class GreedyActionModule(nn.Module):
             obs, horizons = self.policy.towards_subgoals(obs, deterministic=True)
         else:
             horizons = th.clamp(inputs[n_keys], max=self.policy.command_cap) if self.takes_horizon else None
-        actions = self.policy.head.mode(self.policy(obs, horizons))
+        actions = self.policy.greedy_actions(self.policy(obs, horizons))
         if self.is_box:
             actions = actions.to(self.low.dtype)
             actions = self.low + (0.5 * (actions + 1.0) * (self.high - self.low))

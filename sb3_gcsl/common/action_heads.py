@@ -62,6 +62,13 @@ class CategoricalHead(nn.Module):
         """
         return self.discretizer.labels_to_actions(self.discretizer.mode(outputs))
 
+    def mean(self, outputs: th.Tensor) -> th.Tensor:
+        """
+        :param outputs: the network's outputs, shape (batch, n_outputs)
+        :return: the expected action of each sample (``Box`` actions), shape ``(batch, *action_shape)``
+        """
+        return self.discretizer.mean(outputs)
+
     def sample(self, outputs: th.Tensor, alpha: float = 1.0, epsilon: float = 0.0) -> th.Tensor:
         """
         :param outputs: the network's outputs, shape (batch, n_outputs)

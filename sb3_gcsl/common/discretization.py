@@ -132,6 +132,22 @@ class ActionDiscretizer:
             return self._from_joint(logits.argmax(dim=1))
         return th.stack([chunk.argmax(dim=1) for chunk in self._split(logits)], dim=1)
 
+    def mean(self, logits: th.Tensor) -> th.Tensor:
+        """
+        The expected action under the categorical, a smooth function of the logits (``Box`` actions only): per
+        dimension the bins' values weighed by their probabilities, or (joint) every combination's action weighed so.
+
+        :param logits: tensor of shape (batch, n_logits)
+        :return: tensor of shape ``(batch, *action_space.shape)``, in [-1, 1]
+        """
+        if self.joint:
+            labels = self._from_joint(th.arange(self.n_combinations, device=logits.device))
+            table = self.labels_to_actions(labels).reshape(self.n_combinations, -1)
+            return (th.softmax(logits, dim=1) @ table).reshape(-1, *self.action_space.shape)
+        values = [th.linspace(-1.0, 1.0, size, device=logits.device) for size in self.sizes]
+        means = [th.softmax(chunk, dim=1) @ value for chunk, value in zip(self._split(logits), values, strict=True)]
+        return th.stack(means, dim=1).reshape(-1, *self.action_space.shape)
+
     def sample(self, logits: th.Tensor, alpha: float = 1.0, epsilon: float = 0.0) -> th.Tensor:
         """
         Sample from the exploratory policy pi_explore(a) proportional to pi(a)^alpha (paper, Appendix A.1); with

@@ -20,6 +20,7 @@ from sb3_gcsl.common.torch_layers import GoalImageExtractor, image_keys, init_ml
 from sb3_gcsl.common.validation import check_int, check_layer_sizes
 
 HORIZON_ENCODINGS = ("scalar", "thermometer")
+DETERMINISTIC_ACTIONS = ("mode", "mean")
 
 
 class GCSLPolicy(BasePolicy):
@@ -50,6 +51,9 @@ class GCSLPolicy(BasePolicy):
     :param n_bins: bins per Box action dimension: an int or one int per dimension (authors: 3)
     :param discretization: ``"joint"``, ``"factorized"`` or ``"auto"`` (see ``ActionDiscretizer``)
     :param max_joint_actions: largest number of action combinations that ``"auto"`` models jointly (authors: 100)
+    :param deterministic_action: (categorical head, ``Box`` actions) the action of ``deterministic=True``:
+        ``"mode"``, the most likely bin (the paper's), or ``"mean"``, the expected action under the categorical, a
+        smooth function of the weights. Training is the same either way
     :param horizon_conditioned: feed the remaining horizon h as an input (the paper's time-varying policy). The
         default, None, decides it here, for GCSL and every caller: True exactly when ``max_horizon`` is known, which
         GCSL sets to the env's time limit (the time-varying policy reaches more goals: docs/RESULTS.md).
@@ -92,6 +96,7 @@ class GCSLPolicy(BasePolicy):
         n_bins: int | Sequence[int] = 3,
         discretization: str = "auto",
         max_joint_actions: int = 100,
+        deterministic_action: str = "mode",
         horizon_conditioned: bool | None = None,
         max_horizon: int | None = None,
         max_command_horizon: int | None = None,
@@ -130,6 +135,13 @@ class GCSLPolicy(BasePolicy):
         check_int("max_command_horizon", max_command_horizon, low=1, allow_none=True)
         if action_head not in ACTION_HEADS:
             raise ValueError(f"action_head must be one of {ACTION_HEADS}, got {action_head!r}.")
+        if deterministic_action not in DETERMINISTIC_ACTIONS:
+            raise ValueError(f"deterministic_action must be one of {DETERMINISTIC_ACTIONS}, got {deterministic_action!r}.")
+        if deterministic_action == "mean" and (action_head != "categorical" or not isinstance(action_space, spaces.Box)):
+            raise ValueError(
+                'deterministic_action="mean" averages the bins of a categorical head over Box actions; this policy has '
+                f'a {action_head} head over {type(action_space).__name__} actions. Use the default, "mode".'
+            )
         if horizon_encoding not in HORIZON_ENCODINGS:
             raise ValueError(f"horizon_encoding must be one of {HORIZON_ENCODINGS}, got {horizon_encoding!r}.")
         check_layer_sizes("net_arch", net_arch)
@@ -140,6 +152,7 @@ class GCSLPolicy(BasePolicy):
         self.n_bins = n_bins
         self.discretization = discretization
         self.max_joint_actions = max_joint_actions
+        self.deterministic_action = deterministic_action
         self.horizon_conditioned = horizon_conditioned
         self.max_horizon = max_horizon
         self.max_command_horizon = max_command_horizon
@@ -187,6 +200,7 @@ class GCSLPolicy(BasePolicy):
             n_bins=self.n_bins,
             discretization=self.discretization,
             max_joint_actions=self.max_joint_actions,
+            deterministic_action=self.deterministic_action,
             horizon_conditioned=self.horizon_conditioned,
             max_horizon=self.max_horizon,
             max_command_horizon=self.max_command_horizon,
@@ -260,8 +274,16 @@ class GCSLPolicy(BasePolicy):
         """
         outputs = self(obs, horizons)
         if deterministic:
-            return self.head.mode(outputs)
+            return self.greedy_actions(outputs)
         return self.head.sample(outputs, exploration_alpha, exploration_epsilon)
+
+    def greedy_actions(self, outputs: th.Tensor) -> th.Tensor:
+        """
+        :param outputs: the network's outputs
+        :return: the actions of ``deterministic=True``: the head's most likely action, or (``deterministic_action``
+            ``"mean"``) its expected one
+        """
+        return self.head.mean(outputs) if self.deterministic_action == "mean" else self.head.mode(outputs)
 
     def _steps_taken(
         self, observation: dict[str, np.ndarray], state: np.ndarray | None, episode_start: np.ndarray | None, batch_size: int
