@@ -51,13 +51,15 @@ SCREEN_ONLINE = (
 )
 
 
-def _ogbench_curve_runs(variant: str, *extra: str) -> tuple[Command, ...]:
-    """:return: a variant's OGBench runs, one per seed (0-2) and dataset, evaluated every 10,000 steps after 20,000"""
+def _ogbench_curve_runs(
+    variant: str, *extra: str, seeds: Sequence[str] = ("0", "1", "2"), datasets: Sequence[str] = OGBENCH_DATASETS
+) -> tuple[Command, ...]:
+    """:return: a variant's OGBench runs, one per seed and dataset, evaluated every 10,000 steps after 20,000"""
     evaluations = ("--eval-at", "10000", "20000", "25000", "30000", "40000")
     return tuple(
         ("ogbench_offline", "--datasets", dataset, "--seeds", seed, "--variants", variant, *evaluations, *extra)
-        for seed in ("0", "1", "2")
-        for dataset in OGBENCH_DATASETS
+        for seed in seeds
+        for dataset in datasets
     )
 
 
@@ -432,9 +434,13 @@ SUITES: dict[str, Suite] = {
         runs=(
             ("ogbench_offline", "--seeds", "0", "1", "2", "--jobs", "2"),
             # The offline defaults' configuration with a constant learning rate and with the rate decaying linearly
-            # to 0 (every evaluation from 25,000 steps on with 50 episodes per task)
+            # to 0 (every evaluation from 25,000 steps on with 50 episodes per task, as for the next ones)
             *_ogbench_curve_runs("time-varying-9bins-future-ema"),
             *_ogbench_curve_runs("time-varying-9bins-future-ema-decay", "--precise-from", "25000"),
+            # The constant rate's checkpoints acting with the categorical's expected action (the same training)
+            *_ogbench_curve_runs(
+                "time-varying-9bins-future-ema-mean", "--precise-from", "25000", seeds=("0", "1"), datasets=POINT_MAZE_DATASETS
+            ),
             # docs/ogbench.md's snippet: its 100 episodes and 5,000 steps, the offline and the online defaults
             (
                 "ogbench_offline",
@@ -492,7 +498,7 @@ SUITES: dict[str, Suite] = {
         "Why offline success falls between checkpoints: the 5-bin time-varying policy, and 9 bins with state-then-future "
         "goals, on pointmaze-medium-navigate-v0, evaluated every 5,000 of 25,000 gradient steps, with the trained "
         "weights and with their moving average (ema_decay=0.999; the same training), and (5 bins) with sampled "
-        "actions, 2 seeds",
+        "actions, 2 seeds (docs/notes/offline_collapse.md)",
         runs=tuple(
             (
                 "ogbench_offline",

@@ -54,7 +54,7 @@ def test_recipe_tables_are_the_csvs():
     screen = plot_recipe.screen_table(plot_recipe.final_results())
     assert screen == between(page, plot_recipe.SCREEN_BEGIN, plot_recipe.SCREEN_END)
     collapse = plot_recipe.collapse_table(pd.read_csv(RESULTS_DIR / "collapse_offline.csv"))
-    assert collapse == between(page, plot_recipe.COLLAPSE_BEGIN, plot_recipe.COLLAPSE_END)
+    assert collapse == between(DOCS / "notes" / "offline_collapse.md", plot_recipe.COLLAPSE_BEGIN, plot_recipe.COLLAPSE_END)
     offline = plot_recipe.offline_table(
         pd.read_csv(RESULTS_DIR / "ogbench.csv"), pd.read_csv(RESULTS_DIR / "screen_offline_fetchreach.csv")
     )

@@ -42,10 +42,10 @@ def test_a_cell_is_the_mean_of_the_final_evaluations_of_each_seed(tmp_path: Path
     assert not any(line.startswith(("| 9 bins |", "| WGCSL weights |")) for line in table)
 
 
-def test_the_offline_table_takes_the_budgets_last_step_and_the_largest_fall_after_25k():
+def test_the_offline_table_takes_the_budgets_last_step():
     def row(variant: str, seed: int, steps: int, overall: float) -> dict:
         return dict(dataset="pointmaze-medium-navigate-v0", dataset_episodes=1000, batch_size=256, variant=variant,
-                    seed=seed, gradient_steps=steps, overall=overall)  # fmt: skip
+                    seed=seed, gradient_steps=steps, overall=overall, train_seconds=steps / 100)  # fmt: skip
 
     defaults = "time-varying-9bins-future-ema"
     ogbench = pd.DataFrame(
@@ -61,9 +61,10 @@ def test_the_offline_table_takes_the_budgets_last_step_and_the_largest_fall_afte
     )
     table = plot_recipe.offline_table(ogbench, fetchreach).splitlines()
     cells = {line.split(" | ")[0].lstrip("| "): line.split(" | ")[1:] for line in table[2:]}
-    assert cells["offline defaults"][0] == "70.0 ± 10.0 (2)" and cells["offline defaults"][-1].startswith("100.0 (1)")
-    assert cells["offline defaults: largest fall after 25k"][0] == "10"  # seed 0: 90 at 25k, 80 at the end
+    assert cells["offline defaults"][0] == "70.0 ± 10.0 (2)" and cells["offline defaults"][-2] == "100.0 (1)"
     assert cells["3 bins, no weights"][0] == "40.0 (1)"
+    # the median CPU minutes of the runs that reached the budget: 500 s for each
+    assert cells["offline defaults"][-1].strip(" |") == "8" and cells["3 bins, no weights"][-1].strip(" |") == "8"
 
 
 def test_the_fall_counts_only_evaluations_with_50_episodes_from_25k_on():

@@ -40,6 +40,9 @@ Variants (:data:`VARIANTS`):
   (``ema_decay=0.999``); its trained weights are those of ``time-varying-5bins`` on the same seed and evaluation steps;
 - ``time-varying-9bins-future-ema``: the same for ``time-varying-9bins-future``: the offline defaults
   (``GCSL.from_demonstrations``'s arguments, ``sb3_gcsl.common.offline.OFFLINE_DEFAULTS``);
+- ``time-varying-9bins-future-ema-mean``: the offline defaults acting with the expected action under the
+  categorical instead of its most likely bin (``deterministic_action="mean"``): the same training, so it evaluates
+  the checkpoints of ``time-varying-9bins-future-ema`` (:data:`TRAINED_AS`);
 - ``time-varying-9bins-future-ema-decay``: the offline defaults with the learning rate decaying linearly from 5e-4 to
   0 over the run's ``--gradient-steps`` (``learning_rate=LinearSchedule(5e-4, 0.0, 1.0)``, SB3's schedule; the
   schedule runs over ``train_offline(total_gradient_steps=...)``, so the resumed segments follow one schedule);
@@ -151,6 +154,14 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
         GCSL,
         dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.999),
     ),
+    "time-varying-9bins-future-ema-mean": (
+        GCSL,
+        dict(
+            policy_kwargs=dict(n_bins=9, deterministic_action="mean"),
+            replay_buffer_kwargs=dict(goal_sampling="future"),
+            ema_decay=0.999,
+        ),
+    ),
     "time-varying-9bins-future-ema-decay": (
         GCSL,
         dict(
@@ -181,6 +192,8 @@ VARIANTS.update(
 )
 # The variants evaluated with actions sampled from the policy (the others with its most likely ones, as OGBench)
 SAMPLED_EVALUATION = frozenset({"time-varying-5bins-sampled"})
+# Variants that train exactly as another one and only act otherwise: they evaluate its checkpoints
+TRAINED_AS = {"time-varying-9bins-future-ema-mean": "time-varying-9bins-future-ema"}
 # The methods of OGBench's benchmark table, in its order
 PUBLISHED_METHODS = ("GCBC", "GCIVL", "GCIQL", "QRL", "CRL", "HIQL")
 # OGBench's published success rates (%) per dataset and method, as (mean, standard deviation over seeds), from
@@ -293,8 +306,12 @@ class Run:
 
     @property
     def name(self) -> str:
-        """:return: the run's folder name: every setting that changes its training"""
-        return f"{self.dataset.name}_{self.variant}_seed{self.seed}_batch{self.batch_size}_episodes{self.dataset.episodes}"
+        """
+        :return: the run's folder name: every setting that changes its training (a variant that only acts otherwise
+            shares the checkpoints of the variant it trains as, :data:`TRAINED_AS`)
+        """
+        trained = TRAINED_AS.get(self.variant, self.variant)
+        return f"{self.dataset.name}_{trained}_seed{self.seed}_batch{self.batch_size}_episodes{self.dataset.episodes}"
 
     def key(self, steps: int) -> tuple[str, ...]:
         """:return: the :data:`ROW_KEY` of the run's row at ``steps`` gradient steps, as strings (as the CSV reads)"""
@@ -468,6 +485,10 @@ def train_and_evaluate(run: Run, args: argparse.Namespace) -> list[dict[str, Any
     def load(path: Path, steps: int) -> GCSL:
         nonlocal at, train_seconds, with_data
         loaded = algorithm.load(path, env=env, device="cpu")
+        acting = kwargs.get("policy_kwargs", {}).get("deterministic_action", "mode")  # a TRAINED_AS checkpoint's
+        for policy in (loaded.policy, loaded.ema_policy):
+            if policy is not None:
+                policy.deterministic_action = acting
         at, train_seconds, with_data = steps, read_json(path.with_suffix(".json"))["train_seconds"], False
         print(f"{label}: loaded {path.relative_to(args.log_dir)}", flush=True)
         return loaded

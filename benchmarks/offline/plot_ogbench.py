@@ -130,13 +130,16 @@ def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
 def curve_table(runs: pd.DataFrame) -> str:
     """
     :param runs: the selected rows (:func:`select`) of one dataset
-    :return: a Markdown table, a row per variant: its seeds, the overall success (%) at each step every variant was
-        evaluated at (mean +- std over the seeds evaluated there; the CSV has each task's), with a caption naming the
-        dataset, whether it was regenerated, and the evaluation episodes per task per step
+    :return: a Markdown table, a row per variant that reached the dataset's last step (the summary has the others):
+        its seeds, the overall success (%) at each step every such variant was evaluated at (mean +- std over the
+        seeds evaluated there; the CSV has each task's), with a caption naming the dataset, whether it was
+        regenerated, and the evaluation episodes per task per step
     """
+    last_steps = runs.groupby("variant")["gradient_steps"].transform("max")
+    runs = runs[last_steps == runs["gradient_steps"].max()]
     # The steps every variant was evaluated at (some evaluate more often: their last-step cells tell the rest)
     steps = sorted(set.intersection(*(set(group["gradient_steps"]) for _, group in runs.groupby("variant"))))
-    episodes = runs.groupby("gradient_steps")["eval_episodes"].max()
+    episodes = runs.groupby("gradient_steps")["eval_episodes"].agg(lambda counts: " or ".join(map(str, sorted(set(counts)))))
     rows = []
     for variant in dict.fromkeys(runs["variant"]):
         variant_runs = runs[runs["variant"] == variant]
@@ -146,11 +149,7 @@ def curve_table(runs: pd.DataFrame) -> str:
             row[f"{step:,} steps"] = seeds_cell(values, 1)
         rows.append(row)
     regenerated = runs["regenerated"].astype(str).eq("True").any()
-    source = (
-        "a dataset regenerated with OGBench's procedure (`generate_dataset`), not OGBench's file"
-        if regenerated
-        else "OGBench's file"
-    )
+    source = "regenerated (OGBench's procedure, not its file)" if regenerated else "OGBench's file"
     caption = (
         f"`{runs['dataset'].iloc[0]}`, {runs['dataset_episodes'].iloc[0]:,} episodes, {source}; overall success (%) by "
         f"OGBench's protocol at batch {runs['batch_size'].iloc[0]}, "

@@ -7,7 +7,10 @@ The tables and figures of ``docs/recipe.md``, from the CSVs of the ``recipe-scre
   (every seed's final success per task);
 - the collapse diagnosis (``collapse_offline.csv``): success at every evaluation of each seed, greedy with the trained
   weights, greedy with their moving average, and with sampled actions, between ``<!-- recipe-collapse:begin -->``
-  and ``<!-- recipe-collapse:end -->``, and ``docs/figures/recipe_collapse.png``::
+  and ``<!-- recipe-collapse:end -->`` of ``docs/notes/offline_collapse.md``, and ``docs/figures/recipe_collapse.png``;
+- the fall after 25,000 steps (``ogbench.csv``, ``collapse_eval.csv``): a constant and a decaying learning rate,
+  between ``<!-- recipe-fall:begin -->`` and ``<!-- recipe-fall:end -->``, and ``docs/figures/recipe_fall.png``;
+- the offline and online suites (``<!-- recipe-offline:... -->``, ``<!-- recipe-online:... -->``)::
 
     python -m benchmarks plot_recipe
 """
@@ -220,10 +223,12 @@ FETCHREACH_GRADIENT_STEPS = 20_000
 FALL_FROM = 25_000  # the collapse target: the final evaluation against the best one from this step on
 # The fall after FALL_FROM steps with 50 episodes per task at every evaluation from there on: the offline defaults'
 # configuration with a constant learning rate (its checkpoints re-evaluated in collapse_eval.csv, its last step in
-# ogbench.csv) and with the rate decaying linearly to 0 (ogbench.csv, --precise-from 25000)
+# ogbench.csv), with the rate decaying linearly to 0, and the constant rate's checkpoints acting with the categorical's
+# expected action (ogbench.csv, --precise-from 25000)
 FALL_CONFIGURATIONS: Mapping[str, str] = {
     "time-varying-9bins-future-ema": "constant learning rate",
     "time-varying-9bins-future-ema-decay": "learning rate decaying to 0",
+    "time-varying-9bins-future-ema-mean": "constant rate, acting with the expected action",
 }
 FALL_STEPS = (25_000, 30_000, 40_000, 50_000)
 PRECISE_EPISODES = 50  # per task: OGBench's final evaluation
@@ -289,7 +294,7 @@ def plot_fall(rows: pd.DataFrame, path: Path) -> None:
     for (dataset, variant, seed), runs in rows.groupby(["dataset", "variant", "seed"]):
         ax = axes[0, datasets.index(dataset)]
         label = f"{FALL_CONFIGURATIONS[variant]}, seed {seed}"
-        style = "-" if variant.endswith("-decay") else "--"
+        style = {"-decay": "-", "-mean": ":"}.get(variant[variant.rfind("-") :], "--")
         ax.plot(runs["gradient_steps"], runs["success"], ls=style, color=f"C{seed}", label=label)
         precise = runs["eval_episodes"] >= PRECISE_EPISODES
         for mask, face in ((precise, f"C{seed}"), (~precise, "none")):
@@ -305,12 +310,15 @@ def plot_fall(rows: pd.DataFrame, path: Path) -> None:
     save_figure(fig, path)
 
 
-# The offline suite's rows: a configuration's variant in ogbench.csv and in screen_offline_fetchreach.csv
-OFFLINE_ROWS: Mapping[str, tuple[str, str]] = {
+# The offline suite's rows: a configuration's variant in ogbench.csv and in screen_offline_fetchreach.csv (None: not
+# run there)
+OFFLINE_ROWS: Mapping[str, tuple[str, str | None]] = {
     "offline defaults": ("time-varying-9bins-future-ema", "offline-defaults"),
+    "the paper's configuration (time-invariant, 3 bins)": ("gcsl-paper", None),
     "3 bins, no weights": ("time-varying", "zoo"),
     "5 bins": ("time-varying-5bins", "5bins"),
     "Gaussian head": ("gaussian-512", "gaussian"),
+    "OGBench's GCBC (`ogbench-gcbc`; 50k steps, batch 256)": ("ogbench-gcbc", None),
 }
 
 
@@ -319,15 +327,16 @@ def offline_table(ogbench: pd.DataFrame, fetchreach: pd.DataFrame) -> str:
     :param ogbench: the rows of ``ogbench.csv`` (OGBench's datasets at 50,000 gradient steps, batch 256)
     :param fetchreach: the rows of ``screen_offline_fetchreach.csv`` (FetchReach-v4, 200 controller episodes)
     :return: the Markdown table of the offline suite: a row per configuration of :data:`OFFLINE_ROWS`, a column per
-        dataset, the overall success (%) at the last step, mean ± std (seeds); a row with the offline defaults'
-        largest fall, over seeds, from their best evaluation from 25,000 steps on to the last one; OGBench's published
-        GCBC and best method
+        dataset, the overall success (%) at the last step, mean ± std (seeds) (:func:`fall_table` has the falls
+        after 25,000 steps), and the median CPU minutes of its OGBench runs' gradient steps; OGBench's published GCBC
+        and best method
     """
     from benchmarks.offline.ogbench_offline import DATASETS, PUBLISHED, published_cell
 
     largest = ogbench.groupby("dataset")["dataset_episodes"].transform("max")
     ogbench = ogbench[(ogbench["batch_size"] == 256) & (ogbench["dataset_episodes"] == largest)]
-    columns = [*DATASETS, "FetchReach-v4"]
+    cpu = "CPU minutes per OGBench run"
+    columns = [*DATASETS, "FetchReach-v4", cpu]
     runs = pd.concat(
         [
             ogbench.assign(task=ogbench["dataset"], success=100 * ogbench["overall"], steps=ogbench["gradient_steps"]),
@@ -338,27 +347,19 @@ def offline_table(ogbench: pd.DataFrame, fetchreach: pd.DataFrame) -> str:
     runs = runs[runs["steps"] <= runs["task"].map(budgets)]
     rows = []
     for label, variants in OFFLINE_ROWS.items():
-        row, falls = {"configuration": label}, {"configuration": f"{label}: largest fall after {FALL_FROM // 1000}k"}
-        for task, variant in zip(columns, [variants[0]] * len(DATASETS) + [variants[1]], strict=True):
-            task_runs = runs[(runs["task"] == task) & (runs["variant"] == variant)]
-            last = task_runs[task_runs["steps"] == budgets[task]]
+        row = {"configuration": label}
+        for task, variant in zip(columns[:-1], [variants[0]] * len(DATASETS) + [variants[1]], strict=True):
+            last = runs[(runs["task"] == task) & (runs["variant"] == variant) & (runs["steps"] == budgets[task])]
             row[task] = f"{seeds_cell(last['success'], 1)} ({len(last)})" if len(last) else "-"
-            late = task_runs[task_runs["steps"] >= FALL_FROM]
-            fall = [
-                seed_runs["success"].max() - seed_runs.loc[seed_runs["steps"].idxmax(), "success"]
-                for _, seed_runs in late.groupby("seed")
-                if seed_runs["steps"].max() == budgets[task]
-            ]
-            falls[task] = f"{max(fall):.0f}" if fall else "-"
+        trained = ogbench[(ogbench["variant"] == variants[0]) & (ogbench["gradient_steps"] == OFFLINE_GRADIENT_STEPS)]
+        row[cpu] = f"{trained['train_seconds'].median() / 60:.0f}" if len(trained) else "-"
         rows.append(row)
-        if label == "offline defaults":
-            rows.append(falls)
     for method in ("GCBC", "best"):
         row = {"configuration": f"OGBench's {method} (published; 1M steps, batch 1024)"}
         for task in DATASETS:
             best = max(PUBLISHED[task], key=lambda name: PUBLISHED[task][name][0])
             row[task] = published_cell(task, "GCBC") if method == "GCBC" else f"{published_cell(task, best)} ({best})"
-        row["FetchReach-v4"] = "-"
+        row["FetchReach-v4"] = row[cpu] = "-"
         rows.append(row)
     return markdown_table(rows, ["configuration", *columns])
 
@@ -454,6 +455,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--results", type=Path, default=RESULTS_DIR, help="the folder of the CSVs")
     parser.add_argument("--figures", type=Path, default=FIGURES)
     parser.add_argument("--doc", type=Path, default=REPO / "docs" / "recipe.md")
+    parser.add_argument("--collapse-doc", type=Path, default=REPO / "docs" / "notes" / "offline_collapse.md")
     args = parser.parse_args(argv)
     results = final_results(args.results)
     plot_screen(results, args.figures / "recipe_screen.png")
@@ -474,7 +476,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     if collapse.exists():
         rows = pd.read_csv(collapse)
         plot_collapse(rows, args.figures / "recipe_collapse.png")
-        write_between_markers(collapse_table(rows), args.doc, COLLAPSE_BEGIN, COLLAPSE_END)
+        write_between_markers(collapse_table(rows), args.collapse_doc, COLLAPSE_BEGIN, COLLAPSE_END)
     print(screen_table(results))
 
 
