@@ -51,6 +51,11 @@ SCREEN_ONLINE = (
 )
 
 
+# docs/ogbench.md's variants besides the offline defaults (evaluated at 10k, 25k and 50k; the others in the suite's
+# curve runs)
+OGBENCH_TABLE_VARIANTS = ("gcsl-paper", "gaussian-512", "time-varying", "time-varying-5bins", "relabel-discount", "wgcsl")
+
+
 def _ogbench_curve_runs(
     variant: str, *extra: str, seeds: Sequence[str] = ("0", "1", "2"), datasets: Sequence[str] = OGBENCH_DATASETS
 ) -> tuple[Command, ...]:
@@ -432,7 +437,29 @@ SUITES: dict[str, Suite] = {
     "ogbench": Suite(
         "Offline GCSL variants on OGBench's datasets (regenerated), 50,000 gradient steps, 3 seeds (docs/ogbench.md)",
         runs=(
-            ("ogbench_offline", "--seeds", "0", "1", "2", "--jobs", "2"),
+            # The variants of docs/ogbench.md's table besides the offline defaults, evaluated at 10k, 25k and 50k
+            ("ogbench_offline", "--seeds", "0", "1", "2", "--jobs", "2", "--variants", *OGBENCH_TABLE_VARIANTS),
+            # OGBench's GCBC at the suite's budget and batch; on medium-navigate, seed 0, 4x the steps
+            *_ogbench_curve_runs("ogbench-gcbc"),
+            (
+                "ogbench_offline",
+                "--datasets",
+                "pointmaze-medium-navigate-v0",
+                "--seeds",
+                "0",
+                "--variants",
+                "ogbench-gcbc",
+                "--gradient-steps",
+                "200000",
+                "--eval-at",
+                "50000",
+                "100000",
+                "150000",
+                "--precise-from",
+                "50000",
+                "--output",
+                "benchmarks/results/ogbench_long.csv",
+            ),
             # The offline defaults' configuration with a constant learning rate and with the rate decaying linearly
             # to 0 (every evaluation from 25,000 steps on with 50 episodes per task, as for the next ones)
             *_ogbench_curve_runs("time-varying-9bins-future-ema"),
@@ -440,6 +467,28 @@ SUITES: dict[str, Suite] = {
             # The constant rate's checkpoints acting with the categorical's expected action (the same training)
             *_ogbench_curve_runs(
                 "time-varying-9bins-future-ema-mean", "--precise-from", "25000", seeds=("0", "1"), datasets=POINT_MAZE_DATASETS
+            ),
+            # The constant rate's training acting with a moving average over 5,000 steps (the same training), on
+            # the seed of each point maze that fell most
+            *(
+                (
+                    "ogbench_offline",
+                    "--datasets",
+                    dataset,
+                    "--seeds",
+                    seed,
+                    "--variants",
+                    "time-varying-9bins-future-ema9998",
+                    "--eval-at",
+                    "10000",
+                    "20000",
+                    "25000",
+                    "30000",
+                    "40000",
+                    "--precise-from",
+                    "25000",
+                )
+                for dataset, seed in zip(POINT_MAZE_DATASETS, ("2", "1", "1"), strict=True)
             ),
             # docs/ogbench.md's snippet: its 100 episodes and 5,000 steps, the offline and the online defaults
             (

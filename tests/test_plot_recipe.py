@@ -73,6 +73,7 @@ def test_the_fall_counts_only_evaluations_with_50_episodes_from_25k_on():
                     seed=seed, gradient_steps=steps, overall=overall, eval_episodes=episodes)  # fmt: skip
 
     constant, decay = "time-varying-9bins-future-ema", "time-varying-9bins-future-ema-decay"
+    longer = "time-varying-9bins-future-ema9998"
     ogbench = pd.DataFrame(
         [
             row(constant, 0, 10_000, 0.2, 10), row(constant, 0, 25_000, 0.99, 10), row(constant, 0, 30_000, 0.99, 10),
@@ -80,6 +81,7 @@ def test_the_fall_counts_only_evaluations_with_50_episodes_from_25k_on():
             *(row(decay, seed, steps, 0.8 + 0.01 * seed, 50) for seed in (0, 1) for steps in (25_000, 30_000, 40_000)),
             row(decay, 0, 50_000, 0.8, 50), row(decay, 1, 50_000, 0.75, 50),
             row(decay, 2, 25_000, 0.9, 50),  # not finished: no fall
+            *(row(longer, 1, steps, 0.6, 50) for steps in (25_000, 30_000, 40_000)), row(longer, 1, 50_000, 0.5, 50),
         ]
     )  # fmt: skip
     # the constant rate's checkpoints re-evaluated with 50 episodes replace its 10-episode evaluations from 25k on
@@ -93,6 +95,8 @@ def test_the_fall_counts_only_evaluations_with_50_episodes_from_25k_on():
     assert cells["constant learning rate: fall after 25k (each seed)"] == "10 (10)"
     assert cells["learning rate decaying to 0: at 50k"] == "77.5 ± 2.5 (2)"
     assert cells["learning rate decaying to 0: fall after 25k (each seed)"] == "6 (0, 6)"
+    # a seed other than 0, 1, ... is named
+    assert cells["constant rate, moving average over 5,000 steps: fall after 25k (each seed)"] == "10 (seed 1: 10)"
 
 
 def test_the_online_table_takes_the_defaults_runs_by_episode_length(tmp_path: Path):
@@ -125,3 +129,20 @@ def test_the_online_table_takes_the_defaults_runs_by_episode_length(tmp_path: Pa
     assert cells["no weights (`advantage_weights=False`)"][4] == "0.50 (1), 10 s"
     assert cells["the paper's configuration (a 2e5 run at 1e5)"][1] == "0.70 (1)"
     assert cells["SAC + SB3 HER"][1] == "-"
+
+
+def test_the_long_run_table_joins_the_suites_evaluations_to_the_longer_ones():
+    def row(steps: int, overall: float, episodes: int, seed: int = 0) -> dict:
+        return dict(dataset="pointmaze-medium-navigate-v0", dataset_episodes=1000, batch_size=256, variant="ogbench-gcbc",
+                    seed=seed, gradient_steps=steps, overall=overall, eval_episodes=episodes, regenerated=True,
+                    machine="m")  # fmt: skip
+
+    ogbench = pd.DataFrame([row(10_000, 0.1, 10), row(50_000, 0.2, 50), row(50_000, 0.9, 50, seed=1)])
+    long = pd.DataFrame([row(50_000, 0.2, 50), row(100_000, 0.3, 50)])
+    table = plot_recipe.long_run_table(ogbench, long).splitlines()
+    assert "10 episodes per task at 10,000 steps, 50 episodes per task at 50,000 and 100,000 steps" in table[0]
+    assert table[-3:] == [
+        "| variant | seeds | 10,000 steps | 50,000 steps | 100,000 steps |",
+        "| --- | --- | --- | --- | --- |",
+        "| `ogbench-gcbc` | 1 | 10.0 | 20.0 | 30.0 |",
+    ]

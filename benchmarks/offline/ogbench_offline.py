@@ -43,6 +43,9 @@ Variants (:data:`VARIANTS`):
 - ``time-varying-9bins-future-ema-mean``: the offline defaults acting with the expected action under the
   categorical instead of its most likely bin (``deterministic_action="mean"``): the same training, so it evaluates
   the checkpoints of ``time-varying-9bins-future-ema`` (:data:`TRAINED_AS`);
+- ``time-varying-9bins-future-ema9998``: the offline defaults averaging the weights over about 5,000 steps instead
+  of 1,000 (``ema_decay=0.9998``); the same training as ``time-varying-9bins-future-ema`` on a seed, other acting
+  weights;
 - ``time-varying-9bins-future-ema-decay``: the offline defaults with the learning rate decaying linearly from 5e-4 to
   0 over the run's ``--gradient-steps`` (``learning_rate=LinearSchedule(5e-4, 0.0, 1.0)``, SB3's schedule; the
   schedule runs over ``train_offline(total_gradient_steps=...)``, so the resumed segments follow one schedule);
@@ -161,6 +164,10 @@ VARIANTS: dict[str, tuple[type[GCSL], dict[str, Any]]] = {
             replay_buffer_kwargs=dict(goal_sampling="future"),
             ema_decay=0.999,
         ),
+    ),
+    "time-varying-9bins-future-ema9998": (
+        GCSL,
+        dict(policy_kwargs=dict(n_bins=9), replay_buffer_kwargs=dict(goal_sampling="future"), ema_decay=0.9998),
     ),
     "time-varying-9bins-future-ema-decay": (
         GCSL,

@@ -10,7 +10,8 @@ The tables and figures of ``docs/recipe.md``, from the CSVs of the ``recipe-scre
   and ``<!-- recipe-collapse:end -->`` of ``docs/notes/offline_collapse.md``, and ``docs/figures/recipe_collapse.png``;
 - the fall after 25,000 steps (``ogbench.csv``, ``collapse_eval.csv``): a constant and a decaying learning rate,
   between ``<!-- recipe-fall:begin -->`` and ``<!-- recipe-fall:end -->``, and ``docs/figures/recipe_fall.png``;
-- the offline and online suites (``<!-- recipe-offline:... -->``, ``<!-- recipe-online:... -->``)::
+- the offline and online suites (``<!-- recipe-offline:... -->``, ``<!-- recipe-online:... -->``), and the runs
+  trained past the offline suite's budget (``ogbench_long.csv``, ``<!-- recipe-long:... -->``)::
 
     python -m benchmarks plot_recipe
 """
@@ -31,6 +32,7 @@ SCREEN_BEGIN, SCREEN_END = "<!-- recipe-screen:begin -->", "<!-- recipe-screen:e
 COLLAPSE_BEGIN, COLLAPSE_END = "<!-- recipe-collapse:begin -->", "<!-- recipe-collapse:end -->"
 OFFLINE_BEGIN, OFFLINE_END = "<!-- recipe-offline:begin -->", "<!-- recipe-offline:end -->"
 FALL_BEGIN, FALL_END = "<!-- recipe-fall:begin -->", "<!-- recipe-fall:end -->"
+LONG_BEGIN, LONG_END = "<!-- recipe-long:begin -->", "<!-- recipe-long:end -->"
 ONLINE_BEGIN, ONLINE_END = "<!-- recipe-online:begin -->", "<!-- recipe-online:end -->"
 FIGURES = REPO / "docs" / "figures"
 SCREEN_GRADIENT_STEPS = 25_000  # the OGBench runs' budget in the recipe-screen suite (screen_offline.csv)
@@ -223,12 +225,14 @@ FETCHREACH_GRADIENT_STEPS = 20_000
 FALL_FROM = 25_000  # the collapse target: the final evaluation against the best one from this step on
 # The fall after FALL_FROM steps with 50 episodes per task at every evaluation from there on: the offline defaults'
 # configuration with a constant learning rate (its checkpoints re-evaluated in collapse_eval.csv, its last step in
-# ogbench.csv), with the rate decaying linearly to 0, and the constant rate's checkpoints acting with the categorical's
-# expected action (ogbench.csv, --precise-from 25000)
+# ogbench.csv), with the rate decaying linearly to 0, the constant rate's checkpoints acting with the categorical's
+# expected action, and the constant rate's training acting with a longer moving average (ogbench.csv, --precise-from
+# 25000)
 FALL_CONFIGURATIONS: Mapping[str, str] = {
     "time-varying-9bins-future-ema": "constant learning rate",
     "time-varying-9bins-future-ema-decay": "learning rate decaying to 0",
     "time-varying-9bins-future-ema-mean": "constant rate, acting with the expected action",
+    "time-varying-9bins-future-ema9998": "constant rate, moving average over 5,000 steps",
 }
 FALL_STEPS = (25_000, 30_000, 40_000, 50_000)
 PRECISE_EPISODES = 50  # per task: OGBench's final evaluation
@@ -270,15 +274,17 @@ def fall_table(rows: pd.DataFrame) -> str:
         last, fall = {"configuration": f"{label}: at 50k"}, {"configuration": f"{label}: fall after 25k (each seed)"}
         for dataset in DATASETS:
             runs = rows[(rows["variant"] == variant) & (rows["dataset"] == dataset)]
-            falls = []
-            for _, seed_runs in runs.groupby("seed"):
+            falls = {}
+            for seed, seed_runs in runs.groupby("seed"):
                 success = seed_runs.set_index("gradient_steps")["success"]
                 if all(step in success for step in FALL_STEPS):
-                    falls.append(success[list(FALL_STEPS)].max() - success[FALL_STEPS[-1]])
+                    falls[seed] = success[list(FALL_STEPS)].max() - success[FALL_STEPS[-1]]
             final = runs[runs["gradient_steps"] == FALL_STEPS[-1]]["success"]
             last[dataset] = f"{seeds_cell(final, 1)} ({len(final)})" if len(final) else "-"
-            each = ", ".join(f"{value:.0f}" for value in falls)
-            fall[dataset] = f"{max(falls):.0f} ({each})" if falls else "-"
+            # each seed's fall, in seed order; named where the seeds are not 0, 1, ...
+            named = list(falls) != list(range(len(falls)))
+            each = ", ".join(f"seed {seed}: {value:.0f}" if named else f"{value:.0f}" for seed, value in falls.items())
+            fall[dataset] = f"{max(falls.values()):.0f} ({each})" if falls else "-"
         table += [last, fall]
     return markdown_table(table, ["configuration", *DATASETS])
 
@@ -294,7 +300,7 @@ def plot_fall(rows: pd.DataFrame, path: Path) -> None:
     for (dataset, variant, seed), runs in rows.groupby(["dataset", "variant", "seed"]):
         ax = axes[0, datasets.index(dataset)]
         label = f"{FALL_CONFIGURATIONS[variant]}, seed {seed}"
-        style = {"-decay": "-", "-mean": ":"}.get(variant[variant.rfind("-") :], "--")
+        style = {"-decay": "-", "-mean": ":", "-ema9998": "-."}.get(variant[variant.rfind("-") :], "--")
         ax.plot(runs["gradient_steps"], runs["success"], ls=style, color=f"C{seed}", label=label)
         precise = runs["eval_episodes"] >= PRECISE_EPISODES
         for mask, face in ((precise, f"C{seed}"), (~precise, "none")):
@@ -362,6 +368,22 @@ def offline_table(ogbench: pd.DataFrame, fetchreach: pd.DataFrame) -> str:
         row["FetchReach-v4"] = row[cpu] = "-"
         rows.append(row)
     return markdown_table(rows, ["configuration", *columns])
+
+
+def long_run_table(ogbench: pd.DataFrame, long: pd.DataFrame) -> str:
+    """
+    :param ogbench: the rows of ``ogbench.csv``
+    :param long: the rows of ``ogbench_long.csv``: runs of ``ogbench.csv`` trained on past the suite's budget
+    :return: per dataset, ``plot_ogbench.curve_table`` of those runs over both CSVs' evaluations (the larger one where
+        a step has two)
+    """
+    from benchmarks.offline.plot_ogbench import curve_table
+
+    key = ["dataset", "variant", "seed", "batch_size", "dataset_episodes"]
+    runs = pd.concat([ogbench.merge(long[key].drop_duplicates(), on=key), long], ignore_index=True)
+    runs = runs.sort_values("eval_episodes").drop_duplicates([*key, "gradient_steps"], keep="last")
+    runs = runs.sort_values(["dataset", "variant", "seed", "gradient_steps"])
+    return "\n\n".join(curve_table(dataset_runs) for _, dataset_runs in runs.groupby("dataset", sort=False))
 
 
 # The online suite: env -> budget (env steps). The paper's tasks and FetchReach-v4 have 50-step episodes, the point
@@ -469,6 +491,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         falls = fall_results(pd.read_csv(args.results / "ogbench.csv"), pd.read_csv(evaluations))
         plot_fall(falls, args.figures / "recipe_fall.png")
         write_between_markers(fall_table(falls), args.doc, FALL_BEGIN, FALL_END)
+    long = args.results / "ogbench_long.csv"
+    if long.exists():
+        table = long_run_table(pd.read_csv(args.results / "ogbench.csv"), pd.read_csv(long))
+        write_between_markers(table, args.doc, LONG_BEGIN, LONG_END)
     online = online_results(args.results)
     plot_online(online, args.figures / "recipe_online.png")
     write_between_markers(online_table(online), args.doc, ONLINE_BEGIN, ONLINE_END)
