@@ -37,3 +37,10 @@ def test_every_module_with_a_command_line_is_run_by_a_suite():
     # resumable_train is the runner figure3, ablation, figure4 and figure6 start for each zoo run
     named = {command[0] for command in (*(run for suite in SUITES.values() for run in suite.runs), *all_tables())}
     assert set(modules()) - named == {"resumable_train"}
+
+
+def test_every_ogbench_command_of_the_suites_parses():
+    from benchmarks.offline.ogbench_offline import parse_args
+
+    commands = [run[1:] for suite in SUITES.values() for run in suite.runs if run[0] == "ogbench_offline"]
+    assert commands and all(parse_args(list(command)).variants for command in commands)
