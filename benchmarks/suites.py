@@ -580,31 +580,44 @@ SUITES: dict[str, Suite] = {
     "offline-fall": Suite(
         "Is the offline fall after 25,000 steps evaluation noise: the ogbench suite's offline-defaults runs with a "
         "constant learning rate, their checkpoints at 25,000, 30,000 and 40,000 steps evaluated again with 50 episodes "
-        "per task, as the last step and the decaying rate's runs are, on the point mazes (run the ogbench suite first: "
-        "these read its checkpoints in logs/ogbench; docs/recipe.md)",
-        runs=tuple(
-            (
-                "ogbench_offline",
-                "--datasets",
-                dataset,
-                "--variants",
-                "time-varying-9bins-future-ema",
-                "--seeds",
-                seed,
-                "--gradient-steps",
-                "40000",
-                "--eval-at",
-                "25000",
-                "30000",
-                "--eval-episodes",
-                "50",
-                "--curve-episodes",
-                "50",
-                "--output",
-                "benchmarks/results/collapse_eval.csv",
-            )
-            for seed in ("0", "1", "2")
-            for dataset in POINT_MAZE_DATASETS
+        "per task, as the last step and the decaying rate's runs are, on the point mazes; and is it overfitting: the "
+        "likelihood of seen and held-out episodes at each checkpoint of the runs that fell most and of GCBC's long run "
+        "(run the ogbench suite first: these read its checkpoints in logs/ogbench; docs/recipe.md, "
+        "docs/notes/offline_collapse.md)",
+        runs=(
+            *(
+                (
+                    "ogbench_offline",
+                    "--datasets",
+                    dataset,
+                    "--variants",
+                    "time-varying-9bins-future-ema",
+                    "--seeds",
+                    seed,
+                    "--gradient-steps",
+                    "40000",
+                    "--eval-at",
+                    "25000",
+                    "30000",
+                    "--eval-episodes",
+                    "50",
+                    "--curve-episodes",
+                    "50",
+                    "--output",
+                    "benchmarks/results/collapse_eval.csv",
+                )
+                for seed in ("0", "1", "2")
+                for dataset in POINT_MAZE_DATASETS
+            ),
+            *(
+                ("likelihood_diagnostics", "--datasets", dataset, "--variants", variant, "--seeds", seed, *episodes)
+                for dataset, variant, seed, episodes in (
+                    ("pointmaze-medium-navigate-v0", "time-varying-9bins-future-ema9998", "2", ()),
+                    ("pointmaze-large-navigate-v0", "time-varying-9bins-future-ema9998", "1", ()),
+                    ("pointmaze-medium-stitch-v0", "time-varying-9bins-future-ema9998", "1", ("--dataset-episodes", "5000")),
+                    ("pointmaze-medium-navigate-v0", "ogbench-gcbc", "0", ()),
+                )
+            ),
         ),
         tables=(("plot_recipe",),),
     ),

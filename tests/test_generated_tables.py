@@ -59,3 +59,11 @@ def test_recipe_tables_are_the_csvs():
         pd.read_csv(RESULTS_DIR / "ogbench.csv"), pd.read_csv(RESULTS_DIR / "screen_offline_fetchreach.csv")
     )
     assert offline == between(page, plot_recipe.OFFLINE_BEGIN, plot_recipe.OFFLINE_END)
+    ogbench = pd.read_csv(RESULTS_DIR / "ogbench.csv")
+    falls = plot_recipe.fall_results(ogbench, pd.read_csv(RESULTS_DIR / "collapse_eval.csv"))
+    assert plot_recipe.fall_table(falls) == between(page, plot_recipe.FALL_BEGIN, plot_recipe.FALL_END)
+    long = plot_recipe.long_run_table(ogbench, pd.read_csv(RESULTS_DIR / "ogbench_long.csv"))
+    assert long == between(page, plot_recipe.LONG_BEGIN, plot_recipe.LONG_END)
+    likelihood = plot_recipe.likelihood_table(pd.read_csv(RESULTS_DIR / "likelihood_diagnostics.csv"))
+    notes = DOCS / "notes" / "offline_collapse.md"
+    assert likelihood == between(notes, plot_recipe.LIKELIHOOD_BEGIN, plot_recipe.LIKELIHOOD_END)

@@ -173,6 +173,37 @@ def test_subgoal_diagnostics_of_a_tiny_hgcsl_run(tmp_path, monkeypatch):
     assert 0.0 <= row["reached"] <= 1.0 and row["subgoal_to_data"] >= 0.0 and row["subgoal_distance"] >= 0.0
 
 
+def test_likelihood_diagnostics_of_a_tiny_run(tmp_path, monkeypatch):
+    """likelihood_diagnostics reads every checkpoint of a run and writes its seen and held-out likelihood."""
+    from benchmarks.offline import likelihood_diagnostics
+
+    short_evaluations(monkeypatch)
+    generate = ogbench_envs.generate_dataset
+    monkeypatch.setattr(ogbench_envs, "generate_dataset", functools.partial(generate, max_episode_steps=60))
+    data, logs, evaluations = tmp_path / "data", tmp_path / "logs", tmp_path / "ogbench.csv"
+    ogbench_offline.main(tiny_args(data, logs, evaluations))
+    output = tmp_path / "likelihood.csv"
+    likelihood_diagnostics.main(
+        ["--datasets", DATASET, "--variants", "gcsl-paper", "--batch-size", "32", "--dataset-episodes", "3",
+         "--episodes", "2", "--batches", "2", "--batch-size-nll", "16", "--data-dir", str(data), "--log-dir", str(logs),
+         "--success", str(evaluations), "--output", str(output)]
+    )  # fmt: skip
+    rows = pd.read_csv(output)
+    assert (data / f"{DATASET}-heldout12345.npz").is_file()
+    assert rows[["gradient_steps", "data"]].values.tolist() == [[5, "seen"], [5, "held-out"], [10, "seen"], [10, "held-out"]]
+    assert (rows["nll"] > 0).all() and rows["fit"].between(0, 1).all()
+    success = pd.read_csv(evaluations).set_index("gradient_steps")["overall"]
+    assert rows.set_index("gradient_steps")["overall"].to_dict() == success.to_dict()
+    # the same minibatches at every checkpoint: a second call changes nothing
+    likelihood_diagnostics.main(
+        ["--datasets", DATASET, "--variants", "gcsl-paper", "--batch-size", "32", "--dataset-episodes", "3",
+         "--episodes", "2", "--batches", "2", "--batch-size-nll", "16", "--data-dir", str(data), "--log-dir", str(logs),
+         "--success", str(evaluations), "--output", str(tmp_path / "again.csv")]
+    )  # fmt: skip
+    again = pd.read_csv(tmp_path / "again.csv")
+    assert again.drop(columns="machine").equals(rows.drop(columns="machine"))
+
+
 def test_subgoal_statistics_are_exact():
     from benchmarks.offline.subgoal_diagnostics import subgoal_statistics
 

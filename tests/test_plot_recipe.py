@@ -146,3 +146,29 @@ def test_the_long_run_table_joins_the_suites_evaluations_to_the_longer_ones():
         "| --- | --- | --- | --- | --- |",
         "| `ogbench-gcbc` | 1 | 10.0 | 20.0 | 30.0 |",
     ]
+
+
+def test_the_likelihood_table_has_a_row_per_run_and_measure():
+    rows = pd.DataFrame(
+        [
+            dict(
+                dataset="pointmaze-large-navigate-v0",
+                variant="v",
+                seed=1,
+                gradient_steps=steps,
+                data=data,
+                nll=nll,
+                fit=0.1,
+                overall=overall,
+            )
+            for steps, overall in ((10_000, 0.2), (20_000, 0.5))
+            for data, nll in (("seen", 4.0 - steps / 1e5), ("held-out", 4.1 - steps / 1e5))
+        ]
+    )
+    assert plot_recipe.likelihood_table(rows).splitlines() == [
+        "| run |  | 10k | 20k |",
+        "| --- | --- | --- | --- |",
+        "| large-navigate, `v`, seed 1 | NLL, seen | 3.900 | 3.800 |",
+        "| large-navigate, `v`, seed 1 | NLL, held-out | 4.000 | 3.900 |",
+        "| large-navigate, `v`, seed 1 | success (%) | 20 | 50 |",
+    ]

@@ -61,8 +61,13 @@ def select(results: pd.DataFrame, batch_size: int | None = None) -> pd.DataFrame
     :param results: the rows of ``ogbench.csv``
     :param batch_size: the runs' batch size (None: the largest in ``results``)
     :return: the rows of that batch size and, per dataset, of its largest ``dataset_episodes``, ordered as
-        ``ogbench_offline``'s datasets and variants (others after them)
+        ``ogbench_offline``'s datasets and variants (others after them), without the variants of docs/recipe.md's
+        fall study (``plot_recipe.FALL_CONFIGURATIONS``) other than the offline defaults
     """
+    from benchmarks.offline.plot_recipe import FALL_CONFIGURATIONS
+
+    # docs/recipe.md's study of the fall after 25,000 steps has its own table and figure
+    results = results[~results["variant"].isin(set(FALL_CONFIGURATIONS) - {OFFLINE_DEFAULTS_VARIANT})]
     results = results[results["batch_size"] == (results["batch_size"].max() if batch_size is None else batch_size)]
     largest = results.groupby("dataset")["dataset_episodes"].transform("max")
     results = results[results["dataset_episodes"] == largest]
@@ -127,6 +132,11 @@ def table_rows(results: pd.DataFrame) -> list[dict[str, str]]:
     return rows
 
 
+def listed(items: Sequence[str]) -> str:
+    """:return: the items as prose: ``a``, ``a and b``, ``a, b and c``"""
+    return items[0] if len(items) == 1 else f"{', '.join(items[:-1])} and {items[-1]}"
+
+
 def curve_table(runs: pd.DataFrame) -> str:
     """
     :param runs: the selected rows (:func:`select`) of one dataset
@@ -154,7 +164,7 @@ def curve_table(runs: pd.DataFrame) -> str:
         f"`{runs['dataset'].iloc[0]}`, {runs['dataset_episodes'].iloc[0]:,} episodes, {source}; overall success (%) by "
         f"OGBench's protocol at batch {runs['batch_size'].iloc[0]}, "
         + ", ".join(
-            f"{count} episodes per task at {' and '.join(f'{step:,}' for step in steps if episodes[step] == count)} steps"
+            f"{count} episodes per task at {listed([f'{step:,}' for step in steps if episodes[step] == count])} steps"
             for count in dict.fromkeys(episodes[step] for step in steps)
         )
         + f" (machine: {', '.join(sorted({str(machine) for machine in runs['machine'].dropna()}))}):"

@@ -11,7 +11,10 @@ The tables and figures of ``docs/recipe.md``, from the CSVs of the ``recipe-scre
 - the fall after 25,000 steps (``ogbench.csv``, ``collapse_eval.csv``): a constant and a decaying learning rate,
   between ``<!-- recipe-fall:begin -->`` and ``<!-- recipe-fall:end -->``, and ``docs/figures/recipe_fall.png``;
 - the offline and online suites (``<!-- recipe-offline:... -->``, ``<!-- recipe-online:... -->``), and the runs
-  trained past the offline suite's budget (``ogbench_long.csv``, ``<!-- recipe-long:... -->``)::
+  trained past the offline suite's budget (``ogbench_long.csv``, ``<!-- recipe-long:... -->``);
+- the likelihood of seen and held-out data at each checkpoint (``likelihood_diagnostics.csv``), between
+  ``<!-- recipe-likelihood:begin -->`` and ``<!-- recipe-likelihood:end -->`` of ``docs/notes/offline_collapse.md``,
+  and ``docs/figures/recipe_likelihood.png``::
 
     python -m benchmarks plot_recipe
 """
@@ -33,6 +36,7 @@ COLLAPSE_BEGIN, COLLAPSE_END = "<!-- recipe-collapse:begin -->", "<!-- recipe-co
 OFFLINE_BEGIN, OFFLINE_END = "<!-- recipe-offline:begin -->", "<!-- recipe-offline:end -->"
 FALL_BEGIN, FALL_END = "<!-- recipe-fall:begin -->", "<!-- recipe-fall:end -->"
 LONG_BEGIN, LONG_END = "<!-- recipe-long:begin -->", "<!-- recipe-long:end -->"
+LIKELIHOOD_BEGIN, LIKELIHOOD_END = "<!-- recipe-likelihood:begin -->", "<!-- recipe-likelihood:end -->"
 ONLINE_BEGIN, ONLINE_END = "<!-- recipe-online:begin -->", "<!-- recipe-online:end -->"
 FIGURES = REPO / "docs" / "figures"
 SCREEN_GRADIENT_STEPS = 25_000  # the OGBench runs' budget in the recipe-screen suite (screen_offline.csv)
@@ -386,6 +390,50 @@ def long_run_table(ogbench: pd.DataFrame, long: pd.DataFrame) -> str:
     return "\n\n".join(curve_table(dataset_runs) for _, dataset_runs in runs.groupby("dataset", sort=False))
 
 
+def likelihood_table(rows: pd.DataFrame) -> str:
+    """
+    :param rows: the rows of ``likelihood_diagnostics.csv``
+    :return: the Markdown table: per run, the acting weights' negative log-likelihood on seen and on held-out
+        episodes and the overall success (%), a column per checkpoint
+    """
+    steps = sorted(set(rows["gradient_steps"]))
+    table = []
+    for (dataset, variant, seed), run in rows.groupby(["dataset", "variant", "seed"], sort=False):
+        name = f"{dataset.removeprefix('pointmaze-').removesuffix('-v0')}, `{variant}`, seed {seed}"
+        for label, values in (
+            ("NLL, seen", run[run["data"] == "seen"].set_index("gradient_steps")["nll"].map("{:.3f}".format)),
+            ("NLL, held-out", run[run["data"] == "held-out"].set_index("gradient_steps")["nll"].map("{:.3f}".format)),
+            ("success (%)", run[run["data"] == "seen"].set_index("gradient_steps")["overall"].mul(100).map("{:.0f}".format)),
+        ):
+            table.append({"run": name, "": label, **{f"{step // 1000}k": values.get(step, "-") for step in steps}})
+    return markdown_table(table, ["run", "", *(f"{step // 1000}k" for step in steps)])
+
+
+def plot_likelihood(rows: pd.DataFrame, path: Path) -> None:
+    """
+    :param rows: the rows of ``likelihood_diagnostics.csv``
+    :param path: the PNG file: a panel per run, the held-out and seen negative log-likelihood against gradient steps,
+        and the overall success on a second axis
+    """
+    runs = list(rows.groupby(["dataset", "variant", "seed"], sort=False))
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs), 3.6), squeeze=False)
+    for ax, ((dataset, variant, seed), run) in zip(axes[0], runs, strict=True):
+        for data, style in (("seen", "--"), ("held-out", "-")):
+            part = run[run["data"] == data]
+            ax.plot(part["gradient_steps"], part["nll"], ls=style, color="C0", label=f"NLL, {data}")
+        seen = run[run["data"] == "seen"]
+        success = ax.twinx()
+        success.plot(seen["gradient_steps"], 100 * seen["overall"], marker="o", color="C3", label="success (%)")
+        success.set_ylim(0, 100)
+        ax.set_title(f"{dataset}\n{variant}, seed {seed}", fontsize=8)
+        ax.set_xlabel("gradient steps")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("negative log-likelihood (nats)")
+    axes[0, 0].legend(fontsize=7, loc="upper center")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
 # The online suite: env -> budget (env steps). The paper's tasks and FetchReach-v4 have 50-step episodes, the point
 # mazes 300 and 600, above LONG_HORIZON: there GCSL's defaults use WGCSL's weights
 ONLINE_TASKS: Mapping[str, int] = {
@@ -498,6 +546,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     online = online_results(args.results)
     plot_online(online, args.figures / "recipe_online.png")
     write_between_markers(online_table(online), args.doc, ONLINE_BEGIN, ONLINE_END)
+    likelihood = args.results / "likelihood_diagnostics.csv"
+    if likelihood.exists():
+        rows = pd.read_csv(likelihood)
+        plot_likelihood(rows, args.figures / "recipe_likelihood.png")
+        write_between_markers(likelihood_table(rows), args.collapse_doc, LIKELIHOOD_BEGIN, LIKELIHOOD_END)
     collapse = args.results / "collapse_offline.csv"
     if collapse.exists():
         rows = pd.read_csv(collapse)
