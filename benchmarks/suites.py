@@ -468,27 +468,13 @@ SUITES: dict[str, Suite] = {
             *_ogbench_curve_runs(
                 "time-varying-9bins-future-ema-mean", "--precise-from", "25000", seeds=("0", "1"), datasets=POINT_MAZE_DATASETS
             ),
-            # The constant rate's training acting with a moving average over 5,000 steps (the same training), on
-            # the seed of each point maze that fell most
-            *(
-                (
-                    "ogbench_offline",
-                    "--datasets",
-                    dataset,
-                    "--seeds",
-                    seed,
-                    "--variants",
-                    "time-varying-9bins-future-ema9998",
-                    "--eval-at",
-                    "10000",
-                    "20000",
-                    "25000",
-                    "30000",
-                    "40000",
-                    "--precise-from",
-                    "25000",
-                )
-                for dataset, seed in zip(POINT_MAZE_DATASETS, ("2", "1", "1"), strict=True)
+            # The constant rate's training acting with a moving average over 5,000 steps (the same training): on
+            # medium-navigate, and on the seed that fell most on the other point mazes
+            *_ogbench_curve_runs(
+                "time-varying-9bins-future-ema9998", "--precise-from", "25000", datasets=POINT_MAZE_DATASETS[:1]
+            ),
+            *_ogbench_curve_runs(
+                "time-varying-9bins-future-ema9998", "--precise-from", "25000", seeds=("1",), datasets=POINT_MAZE_DATASETS[1:]
             ),
             # docs/ogbench.md's snippet: its 100 episodes and 5,000 steps, the offline and the online defaults
             (
