@@ -327,7 +327,7 @@ OFFLINE_ROWS: Mapping[str, tuple[str, str | None]] = {
     "the paper's configuration (time-invariant, 3 bins)": ("gcsl-paper", None),
     "3 bins, no weights": ("time-varying", "zoo"),
     "5 bins": ("time-varying-5bins", "5bins"),
-    "Gaussian head": ("gaussian-512", "gaussian"),
+    "Gaussian head (`gaussian-512` on OGBench)": ("gaussian-512", "gaussian"),
     "OGBench's GCBC (`ogbench-gcbc`; 50k steps, batch 256)": ("ogbench-gcbc", None),
 }
 
