@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.common import RESULTS_DIR, describe_machine, merge_csv_rows, print_table
-from benchmarks.offline.ogbench_offline import LOG_ROOT, Dataset, Run, read_rows, row_key, saved_checkpoints
+from benchmarks.offline.ogbench_offline import Dataset, Run, add_run_arguments, read_rows, row_key, saved_checkpoints
 from sb3_gcsl.common.validation import non_negative_int, positive_int
 
 COLUMNS = ("dataset", "variant", "seed", "gradient_steps", "data", "nll", "fit", "overall", "machine")
@@ -122,17 +122,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     :param argv: the arguments (None: the command line's)
     """
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--datasets", nargs="+", required=True)
+    add_run_arguments(parser)
     parser.add_argument("--variants", nargs="+", required=True, help="variants of ogbench_offline (as trained)")
-    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0])
-    parser.add_argument("--batch-size", type=positive_int, default=256, help="the runs' batch size")
-    parser.add_argument("--dataset-episodes", type=positive_int, default=1000, help="as the runs'")
     parser.add_argument("--episodes", type=positive_int, default=100, help="seen and held-out episodes")
     parser.add_argument("--heldout-seed", type=non_negative_int, default=12345)
     parser.add_argument("--batches", type=positive_int, default=20)
     parser.add_argument("--batch-size-nll", type=positive_int, default=1024, help="tuples per minibatch")
-    parser.add_argument("--data-dir", type=Path, default=LOG_ROOT / "data")
-    parser.add_argument("--log-dir", type=Path, default=LOG_ROOT)
     default_success = [RESULTS_DIR / "ogbench.csv", RESULTS_DIR / "ogbench_long.csv"]
     parser.add_argument("--success", nargs="+", type=Path, default=default_success, help="the runs' evaluations")
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "likelihood_diagnostics.csv")

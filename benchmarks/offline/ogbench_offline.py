@@ -594,6 +594,21 @@ def summary_rows(rows: list[dict[str, str]], runs: Sequence[Run], gradient_steps
     return table
 
 
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """
+    Add the options that select trained runs of this benchmark by their checkpoints, for the diagnostics that read
+    them: ``--datasets``, ``--seeds``, ``--batch-size``, ``--dataset-episodes``, ``--data-dir`` and ``--log-dir``.
+
+    :param parser: a diagnostic's parser
+    """
+    parser.add_argument("--datasets", nargs="+", required=True)
+    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0])
+    parser.add_argument("--batch-size", type=positive_int, default=256, help="the runs' batch size")
+    parser.add_argument("--dataset-episodes", type=positive_int, default=1000, help="as the runs'")
+    parser.add_argument("--data-dir", type=Path, default=LOG_ROOT / "data")
+    parser.add_argument("--log-dir", type=Path, default=LOG_ROOT)
+
+
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """:return: the command line's arguments"""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

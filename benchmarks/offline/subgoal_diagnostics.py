@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from benchmarks.common import EVAL_SEED_OFFSET, RESULTS_DIR, describe_machine, merge_csv_rows, print_table
-from benchmarks.offline.ogbench_offline import LOG_ROOT, checkpoint_path, read_rows
-from sb3_gcsl.common.validation import non_negative_int, positive_int
+from benchmarks.offline.ogbench_offline import add_run_arguments, checkpoint_path, read_rows
+from sb3_gcsl.common.validation import positive_int
 
 COLUMNS = (
     "dataset", "variant", "seed", "gradient_steps", "episodes_per_task", "subgoal_steps", "subgoal_to_data",
@@ -124,17 +124,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     :param argv: the arguments (None: the command line's)
     """
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--datasets", nargs="+", required=True)
+    add_run_arguments(parser)
     parser.add_argument("--variants", nargs="+", default=["hgcsl"], help="HGCSL variants of ogbench_offline")
-    parser.add_argument("--seeds", nargs="+", type=non_negative_int, default=[0])
     parser.add_argument("--steps", type=positive_int, default=50_000, help="the checkpoint's gradient steps")
-    parser.add_argument("--batch-size", type=positive_int, default=256)
-    parser.add_argument("--dataset-episodes", type=positive_int, default=1000, help="as the run's")
     parser.add_argument("--episodes-per-task", type=positive_int, default=5)
     parser.add_argument("--reach-distance", type=float, default=0.5, help="OGBench's point-maze goal tolerance")
     parser.add_argument("--data-goals", type=positive_int, default=20_000, help="dataset goals to measure against")
-    parser.add_argument("--data-dir", type=Path, default=LOG_ROOT / "data")
-    parser.add_argument("--log-dir", type=Path, default=LOG_ROOT)
     parser.add_argument("--output", type=Path, default=RESULTS_DIR / "subgoal_diagnostics.csv")
     args = parser.parse_args(argv)
     rows = [
