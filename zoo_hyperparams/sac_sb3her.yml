@@ -1,8 +1,8 @@
 # SAC + SB3's standard HER on the gymnasium-robotics goal envs (what rl-zoo3 users run on them):
 #   python -m rl_zoo3.train --algo sac --env ENV_ID --gym-packages gymnasium_robotics sb3_gcsl.envs -conf zoo_hyperparams/sac_sb3her.yml
-# The settings of zoo_hyperparams/td3_sb3her.yml (HerReplayBuffer, 'future' goals, 4 per transition; [400, 300]
-# actor and critics; Adam 1e-3, batch 256, gamma 0.98; same budgets), SAC's own defaults otherwise (entropy
-# coefficient learned, target entropy -dim(A), tau 0.005, one gradient step per env step), so that the two
+# The settings of zoo_hyperparams/td3_sb3her.yml (HerReplayBuffer with 'future' goals, the networks, optimizer,
+# batch, gamma and budgets below), SAC's own defaults otherwise (a learned entropy coefficient and SAC's target
+# entropy, tau and training frequency), so that the two
 # off-policy baselines differ only in the algorithm.
 
 # rl-zoo3's budget for its FetchPush entries (docs/robotics.md).

@@ -3,8 +3,8 @@
 # HerReplayBuffer relabels with 'future' goals (4 per transition, the current one included) and recomputes the env's
 # sparse 0/-1 reward with its vectorised compute_reward; no relabel is terminal. The paper's relabeling and reward
 # (Appendix A.2) are zoo_hyperparams/td3.yml, the same hyperparameters otherwise (tests/test_baselines.py checks that).
-# Actor and critics use GCSL's [400, 300] MLP; same budgets as gcsl.yml. gamma 0.98 and normal action noise 0.2 as
-# in the HER paper. Not for GoalLunarLander-v0 (discrete actions).
+# Actor and critics use GCSL's [400, 300] MLP; same budgets as gcsl.yml. gamma and the normal action noise
+# below are the HER paper's. Not for GoalLunarLander-v0 (discrete actions).
 
 GoalFourRooms-v0: &td3-sb3-her
   n_timesteps: !!float 2e5
@@ -29,7 +29,7 @@ GoalLunarLanderContinuous-v0:
   <<: *td3-sb3-her
 
 # Fetch observations (positions and velocities in different units) are normalized for TD3, as in rl-zoo3's own
-# Fetch entries (hyperparams/her.yml, sac.yml: normalize, gamma 0.95); docs/RESULTS.md says why.
+# Fetch entries (hyperparams/her.yml, sac.yml); docs/RESULTS.md says why.
 FetchReach-v4: &td3-sb3-her-fetch
   <<: *td3-sb3-her
   n_timesteps: !!float 2e4

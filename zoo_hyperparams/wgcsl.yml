@@ -3,8 +3,8 @@
 # (add --gym-packages sb3_gcsl.envs for the Goal* envs, --gym-packages gymnasium_robotics for Fetch and PointMaze).
 #
 # Every entry has WGCSL's weights with the defaults of the WGCSL authors' code: gamma = 1 - 1/T, the discounted
-# relabeling weight gamma^h, clip(exp(A), 0, 10), the best-advantage filter (percentile step 0.15 up to 80, weight 0.05
-# below it). The policy differs by entry: GoalFourRooms-v0 and FetchReach-v4 use GCSL's paper settings (gcsl.yml's
+# relabeling weight gamma^h, clipped exponentiated advantages and the best-advantage filter (WGCSL's defaults,
+# docs/wgcsl.md). The policy differs by entry: GoalFourRooms-v0 and FetchReach-v4 use GCSL's paper settings (gcsl.yml's
 # paper entries: the time-invariant policy); PointMaze and FetchPush use the library's defaults (the time-varying
 # policy) with one gradient step per 2 env steps. Results: docs/wgcsl.md and docs/robotics.md.
 
