@@ -8,7 +8,6 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import BaseBuffer
-from stable_baselines3.common.type_aliases import TensorDict
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
@@ -359,21 +358,21 @@ class GCSLReplayBuffer(HerReplayBuffer):
 
     def sample_subgoals(
         self, batch_size: int, subgoal_steps: int, env: VecNormalize | None = None
-    ) -> tuple[GCSLReplayBufferSamples, TensorDict, th.Tensor]:
+    ) -> tuple[GCSLReplayBufferSamples, GCSLReplayBufferSamples, th.Tensor]:
         """
         Sample for a hierarchical policy (``sb3_gcsl.HGCSL``): pairs (s_t, g = s_{t+h}) drawn as ``sample`` draws them,
         and from each
 
         - the low level's tuple (s_t, a_t, s_{t+k}, k), k = min(``subgoal_steps``, the states after t in its episode):
           the state ``subgoal_steps`` later or the episode's last one (HIQL's and hierarchical flow BC's min(t + k, end));
-        - the high level's input, s_t with g, and its target, the achieved goal at t + min(``subgoal_steps``, h): the
-          subgoal, never beyond the goal.
+        - the high level's input, s_t with g and h, and its target, the achieved goal at t + min(``subgoal_steps``, h):
+          the subgoal, never beyond the goal.
 
         :param batch_size: number of pairs
         :param subgoal_steps: steps from a state to its subgoal
         :param env: VecNormalize wrapper whose observation statistics normalize the observations, if any
-        :return: the low level's samples, the high level's observation dict (g in ``desired_goal``) and its targets
-            (unnormalized goals)
+        :return: the low level's samples, the high level's (the pairs' tuples: g in ``desired_goal``, h in
+            ``horizons``) and its targets (unnormalized goals)
         """
         rows, env_indices, horizons = self._sample_pairs(batch_size)
         low_horizons = np.minimum(subgoal_steps, self.steps_to_end[rows, env_indices]).astype(np.int64)
@@ -381,7 +380,7 @@ class GCSLReplayBuffer(HerReplayBuffer):
         low = self._get_pair_samples(rows, env_indices, low_horizons, env, stored)
         high = self._get_pair_samples(rows, env_indices, horizons, env, stored)
         subgoals = self._relabeled_goals(rows, env_indices, np.minimum(subgoal_steps, horizons))
-        return low, high.observations, self.to_torch(subgoals, copy=False)
+        return low, high, self.to_torch(subgoals, copy=False)
 
     def sample_achieved_goals(self, n_goals: int) -> np.ndarray:
         """

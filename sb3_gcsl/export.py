@@ -36,8 +36,7 @@ class GreedyActionModule(nn.Module):
         super().__init__()
         self.policy = policy
         self.observation_keys = list(policy.observation_space.spaces)
-        # An HGCSL policy's low level is commanded its subgoal's horizon, not the episode's
-        self.takes_horizon = policy.horizon_conditioned and not isinstance(policy, HGCSLPolicy)
+        self.takes_horizon = policy.horizon_conditioned
         action_space = policy.action_space
         self.action_dtype = _torch_dtype(action_space.dtype)
         self.is_box = isinstance(action_space, spaces.Box)
@@ -56,10 +55,9 @@ class GreedyActionModule(nn.Module):
         n_keys = len(self.observation_keys)
         obs = dict(zip(self.observation_keys, inputs[:n_keys], strict=True))
         # The remaining horizon, capped as predict caps it (max_command_horizon)
-        if isinstance(self.policy, HGCSLPolicy):  # both levels: the most likely landmark, then the action towards it
-            obs, horizons = self.policy.towards_subgoals(obs, deterministic=True)
-        else:
-            horizons = th.clamp(inputs[n_keys], max=self.policy.command_cap) if self.takes_horizon else None
+        horizons = th.clamp(inputs[n_keys], max=self.policy.command_cap) if self.takes_horizon else None
+        if isinstance(self.policy, HGCSLPolicy):  # both levels: the most likely subgoal, then the action towards it
+            obs = self.policy.towards_subgoals(obs, horizons, deterministic=True)
         actions = self.policy.greedy_actions(self.policy(obs, horizons))
         if self.is_box:
             actions = actions.to(self.low.dtype)

@@ -35,7 +35,8 @@ def test_subgoals_are_k_steps_ahead_never_past_the_goal_or_the_end(goal_sampling
     lengths = {0: 9, 1: 2, 2: 30, 3: 1}
     buffer.add_episodes([(labeled(i, n), np.full((n, 1), i / 10)) for i, n in lengths.items()])
     k = 4
-    low, high_obs, subgoals = buffer.sample_subgoals(20_000, k)
+    low, high, subgoals = buffer.sample_subgoals(20_000, k)
+    high_obs = high.observations
     state = low.observations["observation"].numpy()
     ends = np.array([lengths[int(i)] for i in state[:, 0]])
     # The low level: the state k steps later, or the episode's last one; its horizon is that many steps
@@ -48,6 +49,7 @@ def test_subgoals_are_k_steps_ahead_never_past_the_goal_or_the_end(goal_sampling
     assert np.array_equal(high_obs["observation"].numpy(), state)
     goal = high_obs["desired_goal"].numpy()
     horizons = goal[:, 1] - state[:, 1]
+    assert np.array_equal(high.horizons.numpy(), horizons)  # the high level's input h
     assert np.all(goal[:, 0] == state[:, 0]) and np.all(goal[:, 1] <= ends)
     assert np.array_equal(subgoals.numpy()[:, 1], state[:, 1] + np.minimum(k, horizons))
     assert np.all(subgoals.numpy()[:, 0] == state[:, 0])
@@ -85,7 +87,7 @@ def episodes() -> list[dict]:
 def test_offline_training_places_landmarks_and_acts_towards_them(episodes, tmp_path):
     model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **SMALL)
     model.set_logger(configure(str(tmp_path), ["csv"]))
-    assert isinstance(model.policy, HGCSLPolicy) and not model.policy.horizon_conditioned
+    assert isinstance(model.policy, HGCSLPolicy) and model.policy.horizon_conditioned  # the high level's input
     obs, _ = gym.make("PointGoal-v0").reset(seed=1)
     with pytest.raises(RuntimeError, match="train before acting"):
         model.predict(obs)
@@ -99,25 +101,29 @@ def test_offline_training_places_landmarks_and_acts_towards_them(episodes, tmp_p
     logged = pd.read_csv(tmp_path / "progress.csv")
     assert {"train/loss", "train/subgoal_loss", "train/subgoal_accuracy"} <= set(logged.columns)
     action, state = model.predict(obs, deterministic=True)
-    assert action.shape == (2,) and state is None
-    # The low level acts towards the most likely landmark
+    assert action.shape == (2,) and state.shape == (1,)  # the steps counted, for the horizon
+    # The low level acts towards the most likely landmark at the remaining horizon
     obs_tensor, _ = model.acting_policy.obs_to_tensor(obs)
-    low_obs, horizons = model.acting_policy.towards_subgoals(obs_tensor, deterministic=True)
-    best = model.acting_policy.subgoal_logits(obs_tensor).argmax(dim=1)
-    assert th.equal(low_obs["desired_goal"], landmarks[best]) and horizons is None
+    horizons = th.tensor([7.0])
+    low_obs = model.acting_policy.towards_subgoals(obs_tensor, horizons, deterministic=True)
+    best = model.acting_policy.subgoal_logits(obs_tensor, horizons).argmax(dim=1)
+    assert th.equal(low_obs["desired_goal"], landmarks[best])
+    with pytest.raises(ValueError, match="pass the remaining horizons"):
+        model.acting_policy.subgoal_logits(obs_tensor)
 
 
-def test_online_learning_with_a_time_varying_low_level():
-    model = HGCSL(
-        "MultiInputPolicy", "PointGoal-v0", learning_starts=60, random_exploration_steps=100,
-        **{**SMALL, "policy_kwargs": dict(SMALL["policy_kwargs"], horizon_conditioned=True)},
-    )  # fmt: skip
-    assert model.policy.horizon_conditioned and model.policy.max_horizon == 3  # the subgoal's horizon
+def test_online_learning_and_the_horizon_input():
+    model = HGCSL("MultiInputPolicy", "PointGoal-v0", learning_starts=60, random_exploration_steps=100, **SMALL)
+    policy = model.policy
+    # The high level takes h <= T (the env's time limit); the low level's network takes no horizon
+    assert policy.horizon_conditioned and policy.max_horizon == 20
+    features = policy.features_extractor.features_dim
+    assert policy.subgoal_net["mlp"][0].in_features == features + 1 and policy.logits_net[0].in_features == features
     model.learn(200)
-    assert model.policy.ready and model.num_timesteps == 200
-    obs_tensor, _ = model.policy.obs_to_tensor(gym.make("PointGoal-v0").reset(seed=0)[0])
-    _, horizons = model.policy.towards_subgoals(obs_tensor, deterministic=True)
-    assert horizons.tolist() == [3.0]
+    assert policy.ready and model.num_timesteps == 200
+    time_invariant = HGCSL("MultiInputPolicy", "PointGoal-v0", **{**SMALL, "policy_kwargs": dict(
+        SMALL["policy_kwargs"], horizon_conditioned=False)})  # fmt: skip
+    assert time_invariant.policy.subgoal_net["mlp"][0].in_features == features
 
 
 def check_saved_and_exported_actions(model: HGCSL, folder) -> HGCSL:
@@ -140,8 +146,10 @@ def check_saved_and_exported_actions(model: HGCSL, folder) -> HGCSL:
     export_onnx(model, folder / "model.onnx")
     session = ort.InferenceSession(str(folder / "model.onnx"))
     keys = list(model.observation_space.spaces)
-    assert [node.name for node in session.get_inputs()] == keys  # no horizon input
-    assert np.allclose(session.run(None, {key: stacked[key] for key in keys})[0], actions, atol=1e-6)
+    assert [node.name for node in session.get_inputs()] == [*keys, "remaining_horizon"]  # the high level's
+    inputs = {key: stacked[key] for key in keys}
+    horizons = np.full(6, model.policy.max_horizon, dtype=np.float32)  # the episodes' first step, as predict's
+    assert np.allclose(session.run(None, {**inputs, "remaining_horizon": horizons})[0], actions, atol=1e-6)
     return loaded
 
 
@@ -220,11 +228,12 @@ def test_the_mixture_head_trains_acts_and_exports(episodes, tmp_path):
 def test_hgcsl_learns_an_ogbench_maze(tmp_path):
     """
     ``tests/ogbench_runs.py``'s run with HGCSL (the offline defaults, subgoals 25 steps ahead from a mixture of
-    Gaussians): 100 episodes of pointmaze-medium-navigate, 5,000 gradient steps. Measured with this test's code,
-    seeds 0-2: 0.40, 0.24, 0.32 (with 512 landmarks instead: 0.16, 0.04, 0.04). The zero action reaches none of the
-    5 tasks' goals. The threshold 0.15 keeps a margin under the worst seed.
+    Gaussians conditioned on the remaining horizon): 100 episodes of pointmaze-medium-navigate, 5,000 gradient steps.
+    Measured with this test's code, seeds 0-2: 0.68, 0.40, 0.68 (a high level without the horizon: 0.40, 0.24, 0.32;
+    with 512 landmarks instead of the mixture, without the horizon: 0.16, 0.04, 0.04). The zero action reaches none
+    of the 5 tasks' goals. The threshold 0.25 keeps a margin under the worst seed.
     """
-    assert medium_maze_success(HGCSL, tmp_path) >= 0.15
+    assert medium_maze_success(HGCSL, tmp_path) >= 0.25
 
 
 @pytest.mark.slow

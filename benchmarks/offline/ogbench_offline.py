@@ -51,8 +51,9 @@ Variants (:data:`VARIANTS`):
   schedule runs over ``train_offline(total_gradient_steps=...)``, so the resumed segments follow one schedule);
 - ``time-varying-5bins-sampled``: ``time-varying-5bins`` (the same training) evaluated with actions sampled from the
   policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
-- ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead from a mixture of 8 Gaussians;
-  ``hgcsl-k10``, ``hgcsl-k50``: 10 and 50 steps; ``hgcsl-landmarks``: the high level a categorical over 512 landmarks;
+- ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead from a mixture of 8 Gaussians
+  conditioned on the remaining horizon; ``hgcsl-k10``, ``hgcsl-k50``: 10 and 50 steps; ``hgcsl-landmarks``: the high
+  level a categorical over 512 landmarks; ``hgcsl-time-invariant``: a high level without the horizon;
 - ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting
   (``max_command_horizon=200``: the stitch datasets' episodes are 200 steps long, so no longer horizon is learnt).
 
@@ -194,6 +195,7 @@ VARIANTS.update(
             ("-k10", dict(subgoal_steps=10)),
             ("-k50", dict(subgoal_steps=50)),
             ("-landmarks", dict(policy_kwargs=dict(n_bins=9, subgoal_head="landmarks"))),
+            ("-time-invariant", dict(policy_kwargs=dict(n_bins=9, horizon_conditioned=False))),
         )
     }
 )

@@ -54,8 +54,10 @@ class SubgoalRecorder:
             self.episodes.append(([], []))
         policy = self.model.acting_policy
         obs_tensor, _ = policy.obs_to_tensor(obs)
+        steps_taken = np.array([len(self.episodes[-1][0])])  # one env: the steps of the episode recorded so far
+        horizons = policy.remaining_horizons(steps_taken) if policy.horizon_conditioned else None
         with th.no_grad():
-            low_obs, _ = policy.towards_subgoals(obs_tensor, deterministic=True)
+            low_obs = policy.towards_subgoals(obs_tensor, horizons, deterministic=True)
         self.episodes[-1][0].append(np.asarray(obs["achieved_goal"], dtype=np.float64).reshape(-1))
         self.episodes[-1][1].append(low_obs["desired_goal"].cpu().numpy().astype(np.float64).reshape(-1))
         return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)

@@ -3,7 +3,7 @@
 import copy
 import inspect
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
@@ -83,6 +83,9 @@ class GCSLPolicy(BasePolicy):
         network is updated by Polyak averaging only
     :param value_net_arch: hidden layer sizes of V's MLP; None: ``net_arch`` (authors: [400, 300])
     """
+
+    # Whether a horizon-conditioned policy feeds h to ``logits_net`` (HGCSL's feeds it to its high level instead)
+    horizon_into_logits: ClassVar[bool] = True
 
     def __init__(
         self,
@@ -170,7 +173,7 @@ class GCSLPolicy(BasePolicy):
         self._counted_goals: np.ndarray | None = None
 
         self.features_extractor = self.make_features_extractor()
-        horizon_dim = (1 if horizon_encoding == "scalar" else max_horizon) if horizon_conditioned else 0
+        horizon_dim = self.horizon_dim if self.horizon_into_logits else 0
         input_dim = self.features_extractor.features_dim + horizon_dim  # type: ignore[operator]
         self.logits_net = nn.Sequential(*create_mlp(input_dim, self.head.n_outputs, self.net_arch, activation_fn))
         init_mlp(self.logits_net, weight_init)
@@ -232,11 +235,28 @@ class GCSLPolicy(BasePolicy):
         :return: the action head's inputs, shape (batch, head.n_outputs): logits, or the Gaussian's means
         """
         features = self.extract_features(obs, self.features_extractor)
-        if self.horizon_conditioned:
-            if horizons is None:
-                raise ValueError("This policy is horizon-conditioned: pass the remaining horizons.")
-            features = th.cat((features, self.encode_horizons(horizons.to(features.device))), dim=1)
+        if self.horizon_into_logits:
+            features = self.with_horizons(features, horizons)
         return self.logits_net(features)
+
+    @property
+    def horizon_dim(self) -> int:
+        """:return: the size of the horizon's input (``encode_horizons``): 0 unless ``horizon_conditioned``"""
+        if not self.horizon_conditioned:
+            return 0
+        return 1 if self.horizon_encoding == "scalar" else self.max_horizon  # type: ignore[return-value]
+
+    def with_horizons(self, features: th.Tensor, horizons: th.Tensor | None) -> th.Tensor:
+        """
+        :param features: features of a batch of observations
+        :param horizons: their remaining horizons (used only when ``horizon_conditioned``)
+        :return: the features, then the encoded horizons if the policy is horizon-conditioned
+        """
+        if not self.horizon_conditioned:
+            return features
+        if horizons is None:
+            raise ValueError("This policy is horizon-conditioned: pass the remaining horizons.")
+        return th.cat((features, self.encode_horizons(horizons.to(features.device))), dim=1)
 
     def encode_horizons(self, horizons: th.Tensor) -> th.Tensor:
         """

@@ -27,9 +27,9 @@ class HGCSL(GCSL):
 
     One Adam step on the sum of both losses per gradient step (the levels share no parameter). Landmarks are placed
     at the first gradient step, among ``LANDMARK_CANDIDATES`` goals reached in the buffer, and kept (online training
-    keeps the first ones). Acting re-plans the subgoal at every step (``HGCSLPolicy.act``). The low level is
-    time-invariant unless ``policy_kwargs=dict(horizon_conditioned=True)``, then conditioned on k (``max_horizon`` =
-    ``subgoal_steps``).
+    keeps the first ones). Acting re-plans the subgoal at every step (``HGCSLPolicy.act``). The high level is
+    time-varying as GCSL's policy is, pi_h(w | s, g, h) (``horizon_conditioned``, by default where the env has a time
+    limit); the low level is time-invariant.
 
     :param policy: the policy model to use (``"MultiInputPolicy"`` or an ``HGCSLPolicy`` subclass)
     :param env: the goal-conditioned env (Dict observation {observation, achieved_goal, desired_goal}), or its id
@@ -60,11 +60,9 @@ class HGCSL(GCSL):
             self._setup_model()
 
     def _resolve_horizon_input(self) -> None:
-        """The low level's horizon is the subgoal's: time-invariant by default, else ``max_horizon = subgoal_steps``."""
+        """GCSL's horizon input (the high level's), and the subgoals' steps in ``policy_kwargs``."""
+        super()._resolve_horizon_input()
         self.policy_kwargs["subgoal_steps"] = self.subgoal_steps
-        self.policy_kwargs.setdefault("horizon_conditioned", False)
-        if self.policy_kwargs["horizon_conditioned"]:
-            self.policy_kwargs.setdefault("max_horizon", self.subgoal_steps)
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         """
@@ -85,12 +83,13 @@ class HGCSL(GCSL):
         self._update_learning_rate(self.policy.optimizer)
         stats = []
         for _ in range(gradient_steps):
-            low, high_obs, subgoals = self.replay_buffer.sample_subgoals(
+            low, high, subgoals = self.replay_buffer.sample_subgoals(
                 batch_size, self.subgoal_steps, env=self._vec_normalize_env
             )
             loss, low_stats = self._policy_loss(low, low.weights)
-            outputs = self.policy.subgoal_logits(high_obs)
-            achieved, subgoals = high_obs["achieved_goal"].flatten(start_dim=1), subgoals.flatten(start_dim=1)
+            outputs = self.policy.subgoal_logits(high.observations, high.horizons)
+            achieved = high.observations["achieved_goal"].flatten(start_dim=1)  # type: ignore[index]
+            subgoals = subgoals.flatten(start_dim=1)
             subgoal_loss = head.negative_log_likelihood(outputs, subgoals, achieved).mean()
 
             self.policy.optimizer.zero_grad()

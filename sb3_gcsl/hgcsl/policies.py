@@ -20,12 +20,14 @@ class HGCSLPolicy(GCSLPolicy):
     subgoals (``sb3_gcsl.hgcsl.subgoal_heads``) that can put its mass on several distinct subgoals: a mixture of
     ``n_components`` Gaussians around the current achieved goal (``"mixture"``, the default), or a categorical over
     ``n_landmarks`` landmarks, goals spread over those the data reached (``"landmarks"``). The low level is ``GCSLPolicy``'s
-    network, pi(a | s, w [, k]), commanded the chosen subgoal as its goal (with ``horizon_conditioned``, k =
-    ``subgoal_steps``). Acting re-plans the subgoal at every step.
+    network, pi(a | s, w), commanded the chosen subgoal as its goal; it is time-invariant (its subgoal is always
+    ``subgoal_steps`` ahead, or the episode's end). Acting re-plans the subgoal at every step.
 
     The high level has its own features extractor (the policy's class and keyword arguments) over the observation
-    dict, the final goal in ``desired_goal``, then its own MLP; its parameters are a second parameter group of the
-    policy's ``optimizer``. Landmarks are a buffer of the module: saved with the model.
+    dict, the final goal in ``desired_goal``, with the remaining horizon h when ``horizon_conditioned`` (GCSL's
+    time-varying input: pi_h(w | s, g, h), h <= ``max_horizon``, counted as ``GCSLPolicy`` counts it), then its own
+    MLP; its parameters are a second parameter group of the policy's ``optimizer``. Landmarks are a buffer of the
+    module: saved with the model.
 
     :param observation_space: goal-conditioned ``Dict`` observation space
     :param action_space: action space (see ``GCSLPolicy``)
@@ -36,8 +38,11 @@ class HGCSLPolicy(GCSLPolicy):
     :param n_landmarks: number of landmarks (``"landmarks"``)
     :param n_components: number of Gaussians (``"mixture"``)
     :param subgoal_net_arch: hidden layer sizes of the high level's MLP; None: the policy's ``net_arch``
-    :param kwargs: ``GCSLPolicy``'s keyword arguments (``net_arch``, ``n_bins``, ``action_head``, ...)
+    :param kwargs: ``GCSLPolicy``'s keyword arguments (``net_arch``, ``n_bins``, ``action_head``,
+        ``horizon_conditioned``, ...)
     """
+
+    horizon_into_logits = False  # the high level takes the horizon
 
     def __init__(
         self,
@@ -71,7 +76,8 @@ class HGCSLPolicy(GCSLPolicy):
         )
         features_extractor = self.make_features_extractor()
         n_outputs = self.subgoal_head.n_outputs
-        mlp = create_mlp(features_extractor.features_dim, n_outputs, self.subgoal_net_arch, self.activation_fn)
+        input_dim = features_extractor.features_dim + self.horizon_dim
+        mlp = create_mlp(input_dim, n_outputs, self.subgoal_net_arch, self.activation_fn)
         self.subgoal_net = nn.ModuleDict({"features_extractor": features_extractor, "mlp": nn.Sequential(*mlp)})
         self.optimizer.add_param_group({"params": list(self.subgoal_net.parameters())})
 
@@ -91,29 +97,28 @@ class HGCSLPolicy(GCSLPolicy):
         """:return: whether the high level can choose subgoals (its landmarks, if it has any, are placed)"""
         return not self.subgoal_head.needs_landmarks or bool(self.subgoal_head.has_landmarks)  # type: ignore[union-attr]
 
-    def subgoal_logits(self, obs: PyTorchObs) -> th.Tensor:
+    def subgoal_logits(self, obs: PyTorchObs, horizons: th.Tensor | None = None) -> th.Tensor:
         """
         :param obs: observation dict; ``desired_goal`` is the final goal g
+        :param horizons: the remaining horizons h (used only when ``horizon_conditioned``)
         :return: the high level's outputs (``subgoal_head.n_outputs`` per observation)
         """
         net = self.subgoal_net
-        return net["mlp"](self.extract_features(obs, net["features_extractor"]))
+        return net["mlp"](self.with_horizons(self.extract_features(obs, net["features_extractor"]), horizons))
 
-    def towards_subgoals(self, obs: PyTorchObs, deterministic: bool) -> tuple[PyTorchObs, th.Tensor | None]:
+    def towards_subgoals(self, obs: PyTorchObs, horizons: th.Tensor | None, deterministic: bool) -> PyTorchObs:
         """
         Choose a subgoal per observation and make the low level's input.
 
         :param obs: observation dict; ``desired_goal`` is the final goal g
+        :param horizons: the remaining horizons h (used only when ``horizon_conditioned``)
         :param deterministic: the high level's greedy subgoal instead of a sample of pi_h
-        :return: the observation dict with the subgoal in ``desired_goal``, and the low level's horizons
-            (``subgoal_steps``; None unless horizon-conditioned)
+        :return: the observation dict with the subgoal in ``desired_goal``
         """
         achieved = obs["achieved_goal"].flatten(start_dim=1).float()  # type: ignore[index]
-        subgoals = self.subgoal_head.choose(self.subgoal_logits(obs), achieved, deterministic)
+        subgoals = self.subgoal_head.choose(self.subgoal_logits(obs, horizons), achieved, deterministic)
         dtype = obs["desired_goal"].dtype  # type: ignore[index]
-        low_obs = {**obs, "desired_goal": subgoals.reshape(-1, *self.goal_shape).to(dtype)}  # type: ignore[dict-item]
-        horizons = th.full_like(subgoals[:, 0], self.subgoal_steps) if self.horizon_conditioned else None
-        return low_obs, horizons
+        return {**obs, "desired_goal": subgoals.reshape(-1, *self.goal_shape).to(dtype)}  # type: ignore[dict-item]
 
     def act(
         self,
@@ -124,13 +129,13 @@ class HGCSLPolicy(GCSLPolicy):
         exploration_epsilon: float = 0.0,
     ) -> th.Tensor:
         """
-        ``GCSLPolicy.act`` towards a subgoal chosen now (``towards_subgoals``; ``horizons``, the episode's remaining
-        steps, is unused). Arguments and result as in ``GCSLPolicy.act``; ``deterministic`` applies to both levels.
+        ``GCSLPolicy.act`` towards a subgoal chosen now (``towards_subgoals``, with the episode's remaining
+        ``horizons``). Arguments and result as in ``GCSLPolicy.act``; ``deterministic`` applies to both levels.
         """
         if not self.ready:
             raise RuntimeError("HGCSL's subgoals are landmarks of the data it trained on: train before acting.")
-        low_obs, low_horizons = self.towards_subgoals(obs, deterministic)
-        return super().act(low_obs, low_horizons, deterministic, exploration_alpha, exploration_epsilon)
+        low_obs = self.towards_subgoals(obs, horizons, deterministic)
+        return super().act(low_obs, None, deterministic, exploration_alpha, exploration_epsilon)
 
 
 MultiInputPolicy = HGCSLPolicy
