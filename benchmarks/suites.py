@@ -196,8 +196,8 @@ def _recipe_runs() -> tuple[Command, ...]:
 
 def _hierarchical_runs() -> tuple[Command, ...]:
     """
-    :return: HGCSL and the offline defaults on the long-horizon datasets, 3 seeds; on large-navigate, HGCSL's k and
-        its high level's distribution
+    :return: HGCSL and the offline defaults on the long-horizon datasets, 3 seeds; on large-navigate, HGCSL's k, its
+        high level's distribution and its horizon input
     """
     evaluations = ("--eval-at", "10000", "20000", "25000", "30000", "40000")
     datasets = ("pointmaze-large-navigate-v0", "pointmaze-giant-navigate-v0", "pointmaze-medium-stitch-v0")
@@ -224,6 +224,7 @@ def _hierarchical_runs() -> tuple[Command, ...]:
             "hgcsl-k10",
             "hgcsl-k50",
             "hgcsl-landmarks",
+            "hgcsl-time-invariant",
             "--seeds",
             "0",
             *evaluations,
@@ -232,7 +233,7 @@ def _hierarchical_runs() -> tuple[Command, ...]:
     # Where the subgoals go and how often the low level reaches them (reads the runs' 50,000-step checkpoints)
     diagnose = ("subgoal_diagnostics", "--datasets")
     runs.append((*diagnose, *datasets, "--variants", "hgcsl", "--seeds", "0", "1", "2"))
-    runs.append((*diagnose, datasets[0], "--variants", "hgcsl-k10", "hgcsl-k50", "hgcsl-landmarks"))
+    runs.append((*diagnose, datasets[0], "--variants", "hgcsl-k10", "hgcsl-k50", "hgcsl-landmarks", "hgcsl-time-invariant"))
     return tuple(runs)
 
 
