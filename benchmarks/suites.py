@@ -224,6 +224,7 @@ def _hierarchical_runs() -> tuple[Command, ...]:
             "hgcsl-k10",
             "hgcsl-k50",
             "hgcsl-landmarks",
+            "hgcsl-grid",
             "hgcsl-time-invariant",
             "--seeds",
             "0",
@@ -233,7 +234,18 @@ def _hierarchical_runs() -> tuple[Command, ...]:
     # Where the subgoals go and how often the low level reaches them (reads the runs' 50,000-step checkpoints)
     diagnose = ("subgoal_diagnostics", "--datasets")
     runs.append((*diagnose, *datasets, "--variants", "hgcsl", "--seeds", "0", "1", "2"))
-    runs.append((*diagnose, datasets[0], "--variants", "hgcsl-k10", "hgcsl-k50", "hgcsl-landmarks", "hgcsl-time-invariant"))
+    runs.append(
+        (
+            *diagnose,
+            datasets[0],
+            "--variants",
+            "hgcsl-k10",
+            "hgcsl-k50",
+            "hgcsl-landmarks",
+            "hgcsl-grid",
+            "hgcsl-time-invariant",
+        )
+    )
     return tuple(runs)
 
 

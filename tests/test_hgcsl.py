@@ -9,11 +9,12 @@ import pytest
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.logger import configure
+from torch.nn import functional as F
 
 import sb3_gcsl.envs  # noqa: F401  (registers the paper's envs)
 from sb3_gcsl import HGCSL, GCSLReplayBuffer, HGCSLPolicy
 from sb3_gcsl.demonstrations import rollout_episodes
-from sb3_gcsl.hgcsl.subgoal_heads import MixtureHead, farthest_points
+from sb3_gcsl.hgcsl.subgoal_heads import GridHead, MixtureHead, farthest_points
 from tests.ogbench_runs import medium_maze_success
 from tests.zoo_runs import train_and_enjoy
 
@@ -209,6 +210,44 @@ def test_the_mixture_head_density_and_greedy_subgoal():
     samples = th.cat([head.choose(outputs, achieved, deterministic=False) for _ in range(4000)])
     near_first = (th.linalg.vector_norm(samples - th.tensor([2.0, 1.0]), dim=1) < 0.5).float().mean()
     assert 0.02 < near_first < 0.2  # both modes drawn: the first has weight 0.12, not averaged away
+
+
+def test_the_grid_head_labels_greedy_subgoal_and_placement():
+    head = GridHead(goal_dim=2, n_bins=5)
+    assert head.n_outputs == 25 and not head.placed
+    # Offsets up to 2 along x and 4 along y (the 0.99 quantile of their magnitude): grid values -2, -1, 0, 1, 2 on x
+    offsets = th.stack([th.linspace(-2, 2, 101), th.linspace(-4, 4, 101)], dim=1)
+    head.set_grid(offsets)
+    assert head.placed and th.allclose(head.half_widths, th.quantile(offsets.abs(), 0.99, dim=0))
+    head.half_widths.copy_(th.tensor([2.0, 4.0]))
+    achieved = th.tensor([[10.0, 10.0], [10.0, 10.0], [0.0, 0.0]])
+    subgoals = th.tensor([[11.1, 5.0], [10.0, 10.0], [-9.0, 1.9]])  # bins (3, 0), (2, 2), clipped (0, 3)
+    assert head.labels(subgoals, achieved).tolist() == [3 * 5 + 0, 2 * 5 + 2, 0 * 5 + 3]
+    outputs = F.one_hot(head.labels(subgoals, achieved), 25).float() * 10
+    expected = th.tensor([[11.0, 6.0], [10.0, 10.0], [-2.0, 2.0]])
+    assert th.equal(head.choose(outputs, achieved, deterministic=True), expected)
+    assert head.fit_statistic(outputs, subgoals, achieved) == 1.0
+    th.manual_seed(0)
+    sampled = head.choose(th.zeros(4000, 25), th.zeros(4000, 2), deterministic=False)
+    assert len(th.unique(sampled, dim=0)) == 25  # every grid point drawn
+    head.set_grid(th.tensor([[1.0, 0.0], [-3.0, 0.0]]))  # no move along y: a grid of any width there
+    assert head.half_widths[1] == 1.0
+    for bad in (4, 65):
+        with pytest.raises(ValueError, match="subgoal_bins"):
+            GridHead(goal_dim=2, n_bins=bad)
+
+
+def test_the_grid_head_is_placed_from_the_data_trains_and_exports(episodes, tmp_path):
+    settings = {**SMALL, "policy_kwargs": dict(net_arch=[16], subgoal_head="grid", subgoal_bins=3)}
+    model = HGCSL.from_demonstrations("MultiInputPolicy", "PointGoal-v0", episodes, seed=0, **settings)
+    assert not model.policy.ready
+    model.train_offline(20, log_interval=0)
+    head = model.policy.subgoal_head
+    reached = np.concatenate([e["observations"]["achieved_goal"] for e in episodes])
+    assert head.placed and th.all(head.half_widths <= th.as_tensor(reached.max(0) - reached.min(0)))
+    assert th.equal(model.ema_policy.subgoal_head.half_widths, head.half_widths)
+    loaded = check_saved_and_exported_actions(model, tmp_path)
+    assert th.equal(loaded.policy.subgoal_head.half_widths, head.half_widths) and loaded.policy.subgoal_bins == 3
 
 
 def test_the_mixture_head_trains_acts_and_exports(episodes, tmp_path):

@@ -53,7 +53,8 @@ Variants (:data:`VARIANTS`):
   policy instead of its most likely ones (:data:`SAMPLED_EVALUATION`);
 - ``hgcsl``: ``sb3_gcsl.HGCSL`` with the offline defaults, subgoals 25 steps ahead from a mixture of 8 Gaussians
   conditioned on the remaining horizon; ``hgcsl-k10``, ``hgcsl-k50``: 10 and 50 steps; ``hgcsl-landmarks``: the high
-  level a categorical over 512 landmarks; ``hgcsl-time-invariant``: a high level without the horizon;
+  level a categorical over 512 landmarks; ``hgcsl-grid``: over a grid of 9 x 9 offsets; ``hgcsl-time-invariant``:
+  a high level without the horizon;
 - ``time-varying-9bins-future-h200``: ``time-varying-9bins-future`` commanding at most 200 steps when acting
   (``max_command_horizon=200``: the stitch datasets' episodes are 200 steps long, so no longer horizon is learnt).
 
@@ -195,6 +196,7 @@ VARIANTS.update(
             ("-k10", dict(subgoal_steps=10)),
             ("-k50", dict(subgoal_steps=50)),
             ("-landmarks", dict(policy_kwargs=dict(n_bins=9, subgoal_head="landmarks"))),
+            ("-grid", dict(policy_kwargs=dict(n_bins=9, subgoal_head="grid"))),
             ("-time-invariant", dict(policy_kwargs=dict(n_bins=9, horizon_conditioned=False))),
         )
     }

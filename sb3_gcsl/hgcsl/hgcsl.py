@@ -8,9 +8,6 @@ from stable_baselines3.common.type_aliases import GymEnv
 from sb3_gcsl.gcsl.gcsl import GCSL
 from sb3_gcsl.hgcsl.policies import HGCSLPolicy, MultiInputPolicy
 
-# Reached goals sampled from the buffer to place the landmarks among (farthest-point sampling)
-LANDMARK_CANDIDATES = 20_000
-
 
 class HGCSL(GCSL):
     """
@@ -25,18 +22,19 @@ class HGCSL(GCSL):
     - the low level maximises log pi(a_t | s_t, s_{t+k} [, k]), k = min(``subgoal_steps``, steps to the episode's end);
     - the high level maximises log pi_h(w | s_t, g), w = s_{t+min(subgoal_steps, h)} (with landmarks: its nearest).
 
-    One Adam step on the sum of both losses per gradient step (the levels share no parameter). Landmarks are placed
-    at the first gradient step, among ``LANDMARK_CANDIDATES`` goals reached in the buffer, and kept (online training
-    keeps the first ones). Acting re-plans the subgoal at every step (``HGCSLPolicy.act``). The high level is
-    time-varying as GCSL's policy is, pi_h(w | s, g, h) (``horizon_conditioned``, by default where the env has a time
-    limit); the low level is time-invariant.
+    One Adam step on the sum of both losses per gradient step (the levels share no parameter). A high level of
+    landmarks or a grid is placed at the first gradient step, from the buffer's data (``subgoal_heads``), and kept
+    (online training keeps the first placement). Acting re-plans the subgoal at every step (``HGCSLPolicy.act``). The
+    high level is time-varying as GCSL's policy is, pi_h(w | s, g, h) (``horizon_conditioned``, by default where the
+    env has a time limit); the low level is time-invariant.
 
     :param policy: the policy model to use (``"MultiInputPolicy"`` or an ``HGCSLPolicy`` subclass)
     :param env: the goal-conditioned env (Dict observation {observation, achieved_goal, desired_goal}), or its id
     :param subgoal_steps: steps from a state to its subgoal (HIQL and hierarchical flow BC on point mazes: 25)
     :param _init_setup_model: whether or not to build the network at the creation of the instance
     :param kwargs: GCSL's parameters, by keyword (see ``GCSL``); ``policy_kwargs`` takes ``HGCSLPolicy``'s
-        (``subgoal_head``, ``n_landmarks``, ``n_components``, ``subgoal_net_arch``, and ``GCSLPolicy``'s)
+        (``subgoal_head``, ``n_landmarks``, ``subgoal_bins``, ``n_components``, ``subgoal_net_arch``, and
+        ``GCSLPolicy``'s)
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MultiInputPolicy": MultiInputPolicy}
@@ -75,10 +73,9 @@ class HGCSL(GCSL):
         if not self._has_finished_episode():
             return
         head = self.policy.subgoal_head
-        if not self.policy.ready:
-            rng = np.random.default_rng(int(np.random.randint(2**31)))
-            head.set_landmarks(self.replay_buffer.sample_achieved_goals(LANDMARK_CANDIDATES), rng)  # type: ignore[union-attr]
-            self._sync_ema_landmarks()
+        if not head.placed:
+            head.place(self.replay_buffer, self.subgoal_steps, np.random.default_rng(int(np.random.randint(2**31))))  # type: ignore[union-attr,arg-type]
+            self._sync_ema_head()
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         stats = []
@@ -101,8 +98,8 @@ class HGCSL(GCSL):
             stats.append(th.cat((low_stats, th.stack((subgoal_loss.detach(), fit)))))
         self._record_train_stats(gradient_steps, stats)
 
-    def _sync_ema_landmarks(self) -> None:
-        """Give the moving average (``ema_decay``) the landmarks: buffers are not averaged, and they never change after."""
+    def _sync_ema_head(self) -> None:
+        """Give the moving average (``ema_decay``) the head's placement: buffers are not averaged, and never change."""
         if self.ema_policy is not None:
             self.ema_policy.subgoal_head.load_state_dict(self.policy.subgoal_head.state_dict())
 

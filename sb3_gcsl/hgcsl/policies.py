@@ -11,14 +11,15 @@ from torch import nn
 
 from sb3_gcsl.common.validation import check_int, check_layer_sizes
 from sb3_gcsl.gcsl.policies import GCSLPolicy
-from sb3_gcsl.hgcsl.subgoal_heads import SUBGOAL_HEADS, LandmarkHead, MixtureHead
+from sb3_gcsl.hgcsl.subgoal_heads import SUBGOAL_HEADS, GridHead, LandmarkHead, MixtureHead
 
 
 class HGCSLPolicy(GCSLPolicy):
     """
     A two-level goal-conditioned policy for ``sb3_gcsl.HGCSL``. The high level pi_h(w | s, g) is a distribution over
     subgoals (``sb3_gcsl.hgcsl.subgoal_heads``) that can put its mass on several distinct subgoals: a mixture of
-    ``n_components`` Gaussians around the current achieved goal (``"mixture"``, the default), or a categorical over
+    ``n_components`` Gaussians around the current achieved goal (``"mixture"``, the default), a categorical over a
+    grid of ``subgoal_bins`` offsets per goal dimension from the achieved goal (``"grid"``), or a categorical over
     ``n_landmarks`` landmarks, goals spread over those the data reached (``"landmarks"``). The low level is ``GCSLPolicy``'s
     network, pi(a | s, w), commanded the chosen subgoal as its goal; it is time-invariant (its subgoal is always
     ``subgoal_steps`` ahead, or the episode's end). Acting re-plans the subgoal at every step.
@@ -26,16 +27,17 @@ class HGCSLPolicy(GCSLPolicy):
     The high level has its own features extractor (the policy's class and keyword arguments) over the observation
     dict, the final goal in ``desired_goal``, with the remaining horizon h when ``horizon_conditioned`` (GCSL's
     time-varying input: pi_h(w | s, g, h), h <= ``max_horizon``, counted as ``GCSLPolicy`` counts it), then its own
-    MLP; its parameters are a second parameter group of the policy's ``optimizer``. Landmarks are a buffer of the
-    module: saved with the model.
+    MLP; its parameters are a second parameter group of the policy's ``optimizer``. Landmarks and the grid are
+    buffers of the module: saved with the model.
 
     :param observation_space: goal-conditioned ``Dict`` observation space
     :param action_space: action space (see ``GCSLPolicy``)
     :param lr_schedule: learning rate schedule (only its initial value is used to build the optimizer)
     :param args: ``GCSLPolicy``'s other positional arguments
     :param subgoal_steps: steps from a state to its subgoal (k; HIQL on point mazes: 25)
-    :param subgoal_head: the high level's distribution, ``"mixture"`` or ``"landmarks"``
+    :param subgoal_head: the high level's distribution, ``"mixture"``, ``"grid"`` or ``"landmarks"``
     :param n_landmarks: number of landmarks (``"landmarks"``)
+    :param subgoal_bins: grid values per goal dimension (``"grid"``; odd)
     :param n_components: number of Gaussians (``"mixture"``)
     :param subgoal_net_arch: hidden layer sizes of the high level's MLP; None: the policy's ``net_arch``
     :param kwargs: ``GCSLPolicy``'s keyword arguments (``net_arch``, ``n_bins``, ``action_head``,
@@ -53,12 +55,14 @@ class HGCSLPolicy(GCSLPolicy):
         subgoal_steps: int = 25,
         subgoal_head: str = "mixture",
         n_landmarks: int = 512,
+        subgoal_bins: int = 9,
         n_components: int = 8,
         subgoal_net_arch: list[int] | None = None,
         **kwargs: Any,
     ):
         check_int("subgoal_steps", subgoal_steps, low=1)
         check_int("n_landmarks", n_landmarks, low=2)
+        check_int("subgoal_bins", subgoal_bins, low=3)
         check_int("n_components", n_components, low=1)
         check_layer_sizes("subgoal_net_arch", subgoal_net_arch)
         if subgoal_head not in SUBGOAL_HEADS:
@@ -67,13 +71,13 @@ class HGCSLPolicy(GCSLPolicy):
         self.subgoal_steps = subgoal_steps
         self.subgoal_head_name = subgoal_head
         self.n_landmarks = n_landmarks
+        self.subgoal_bins = subgoal_bins
         self.n_components = n_components
         self.subgoal_net_arch = list(self.net_arch if subgoal_net_arch is None else subgoal_net_arch)
         self.goal_shape = observation_space["desired_goal"].shape
         goal_dim = int(np.prod(self.goal_shape))
-        self.subgoal_head: LandmarkHead | MixtureHead = (
-            LandmarkHead(goal_dim, n_landmarks) if subgoal_head == "landmarks" else MixtureHead(goal_dim, n_components)
-        )
+        size = {"landmarks": n_landmarks, "grid": subgoal_bins, "mixture": n_components}[subgoal_head]
+        self.subgoal_head: LandmarkHead | GridHead | MixtureHead = SUBGOAL_HEADS[subgoal_head](goal_dim, size)
         features_extractor = self.make_features_extractor()
         n_outputs = self.subgoal_head.n_outputs
         input_dim = features_extractor.features_dim + self.horizon_dim
@@ -87,6 +91,7 @@ class HGCSLPolicy(GCSLPolicy):
             subgoal_steps=self.subgoal_steps,
             subgoal_head=self.subgoal_head_name,
             n_landmarks=self.n_landmarks,
+            subgoal_bins=self.subgoal_bins,
             n_components=self.n_components,
             subgoal_net_arch=self.subgoal_net_arch,
         )
@@ -94,8 +99,8 @@ class HGCSLPolicy(GCSLPolicy):
 
     @property
     def ready(self) -> bool:
-        """:return: whether the high level can choose subgoals (its landmarks, if it has any, are placed)"""
-        return not self.subgoal_head.needs_landmarks or bool(self.subgoal_head.has_landmarks)  # type: ignore[union-attr]
+        """:return: whether the high level can choose subgoals (its landmarks or grid, if it has any, are placed)"""
+        return self.subgoal_head.placed
 
     def subgoal_logits(self, obs: PyTorchObs, horizons: th.Tensor | None = None) -> th.Tensor:
         """

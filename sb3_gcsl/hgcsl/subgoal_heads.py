@@ -1,15 +1,28 @@
 """
-HGCSL's distributions over subgoals: a categorical over landmarks of the data (``"landmarks"``), or a mixture of
-Gaussians around the current achieved goal (``"mixture"``). Both can put their mass on several distinct subgoals (two
-routes around a wall), where one Gaussian would average them into the wall.
+HGCSL's distributions over subgoals: a categorical over landmarks of the data (``"landmarks"``), a categorical over a
+grid of offsets from the current achieved goal (``"grid"``, GCSL's discretized actions one level up), or a mixture of
+Gaussians around the current achieved goal (``"mixture"``). Each can put its mass on several distinct subgoals (two
+routes around a wall), where one Gaussian would average them into the wall. A head whose ``needs_data`` is True is
+placed once, at HGCSL's first gradient step (``place``), from the relabeled data.
 """
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch as th
 from torch import nn
 from torch.nn import functional as F
 
+if TYPE_CHECKING:
+    from sb3_gcsl.buffers import GCSLReplayBuffer
+
 LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0
+# Relabeled samples a head is placed from (the landmarks among their reached goals, the grid over their offsets)
+PLACEMENT_SAMPLES = 20_000
+# The grid spans this quantile of the offsets' magnitude per dimension (the rarest, farthest ones are clipped to it)
+GRID_QUANTILE = 0.99
+# The largest grid (classes of GridHead's categorical)
+MAX_GRID_CLASSES = 4096
 
 
 def farthest_points(points: np.ndarray, n_points: int, rng: np.random.Generator) -> np.ndarray:
@@ -41,13 +54,26 @@ class LandmarkHead(nn.Module):
     """
 
     fit_statistic_name = "subgoal_accuracy"
-    needs_landmarks = True
+    needs_data = True
 
     def __init__(self, goal_dim: int, n_landmarks: int):
         super().__init__()
         self.n_outputs = n_landmarks
         self.register_buffer("landmarks", th.zeros((n_landmarks, goal_dim)))
         self.register_buffer("has_landmarks", th.zeros((), dtype=th.bool))
+
+    @property
+    def placed(self) -> bool:
+        """:return: whether the landmarks are placed"""
+        return bool(self.has_landmarks)
+
+    def place(self, buffer: "GCSLReplayBuffer", subgoal_steps: int, rng: np.random.Generator) -> None:
+        """
+        :param buffer: the relabeled data: the landmarks go among ``PLACEMENT_SAMPLES`` goals its states reached
+        :param subgoal_steps: (unused) steps from a state to its subgoal
+        :param rng: the generator of farthest-point sampling's first point
+        """
+        self.set_landmarks(buffer.sample_achieved_goals(PLACEMENT_SAMPLES), rng)
 
     def set_landmarks(self, goals: np.ndarray, rng: np.random.Generator) -> None:
         """
@@ -80,6 +106,79 @@ class LandmarkHead(nn.Module):
         return self.landmarks[indices]
 
 
+class GridHead(nn.Module):
+    """
+    A categorical over a grid of offsets from the current achieved goal: ``n_bins`` evenly spaced values per goal
+    dimension, symmetric around 0, jointly (``n_bins ** goal_dim`` classes), as GCSL's policy discretizes actions. The
+    grid spans the ``GRID_QUANTILE`` quantile of the offsets' magnitude in each dimension (``place``: the subgoals'
+    offsets in the data); its label for a subgoal is the nearest grid point per dimension. Greedy: the most likely
+    grid point. The grid is a buffer: saved with the model.
+
+    :param goal_dim: size of a (flattened) goal
+    :param n_bins: grid values per goal dimension (odd, so that the achieved goal itself is a grid point)
+    """
+
+    fit_statistic_name = "subgoal_accuracy"
+    needs_data = True
+
+    def __init__(self, goal_dim: int, n_bins: int):
+        super().__init__()
+        if n_bins % 2 == 0 or n_bins**goal_dim > MAX_GRID_CLASSES:
+            raise ValueError(
+                f"subgoal_bins must be odd with subgoal_bins ** goal_dim <= {MAX_GRID_CLASSES} (the goal has "
+                f"{goal_dim} dimensions), got {n_bins}: use fewer bins, or subgoal_head='mixture'."
+            )
+        self.goal_dim, self.n_bins = goal_dim, n_bins
+        self.n_outputs = n_bins**goal_dim
+        self.register_buffer("half_widths", th.zeros(goal_dim))
+        # Row-major strides: per-dimension bins <-> class index
+        self.register_buffer("strides", n_bins ** th.arange(goal_dim - 1, -1, -1), persistent=False)
+
+    @property
+    def placed(self) -> bool:
+        """:return: whether the grid is placed"""
+        return bool((self.half_widths > 0).all())
+
+    def place(self, buffer: "GCSLReplayBuffer", subgoal_steps: int, rng: np.random.Generator) -> None:
+        """
+        :param buffer: the relabeled data: the grid spans the offsets of ``PLACEMENT_SAMPLES`` of its subgoals
+        :param subgoal_steps: steps from a state to its subgoal
+        :param rng: (unused) a generator
+        """
+        _, high, subgoals = buffer.sample_subgoals(PLACEMENT_SAMPLES, subgoal_steps)
+        self.set_grid(subgoals.flatten(start_dim=1) - high.observations["achieved_goal"].flatten(start_dim=1))
+
+    def set_grid(self, offsets: th.Tensor) -> None:
+        """:param offsets: subgoals minus their achieved goals, shape (n, goal_dim), unnormalized"""
+        half_widths = th.quantile(offsets.abs().float(), GRID_QUANTILE, dim=0)
+        # A dimension the subgoals never move along keeps a grid of any width: its label is always the middle
+        self.half_widths.copy_(th.where(half_widths > 0, half_widths, th.ones_like(half_widths)))
+
+    def _grid_values(self, bins: th.Tensor) -> th.Tensor:
+        """:return: the offsets of per-dimension bins, shape (batch, goal_dim)"""
+        return (bins.float() / (self.n_bins - 1) * 2.0 - 1.0) * self.half_widths
+
+    def labels(self, subgoals: th.Tensor, achieved: th.Tensor) -> th.Tensor:
+        """:return: the class of each subgoal's nearest grid point, shape (batch,)"""
+        scaled = ((subgoals - achieved) / self.half_widths + 1.0) / 2.0 * (self.n_bins - 1)
+        bins = scaled.round().clamp(0, self.n_bins - 1).long()
+        return (bins * self.strides).sum(dim=1)
+
+    def negative_log_likelihood(self, outputs: th.Tensor, subgoals: th.Tensor, achieved: th.Tensor) -> th.Tensor:
+        """:return: the cross-entropy of each subgoal's nearest grid point, shape (batch,)"""
+        return F.cross_entropy(outputs, self.labels(subgoals, achieved), reduction="none")
+
+    def fit_statistic(self, outputs: th.Tensor, subgoals: th.Tensor, achieved: th.Tensor) -> th.Tensor:
+        """:return: how often the most likely grid point is the subgoal's nearest"""
+        return (outputs.argmax(dim=1) == self.labels(subgoals, achieved)).float().mean()
+
+    def choose(self, outputs: th.Tensor, achieved: th.Tensor, deterministic: bool) -> th.Tensor:
+        """:return: the most likely grid point, or a sampled one, shape (batch, goal_dim)"""
+        classes = outputs.argmax(dim=1) if deterministic else th.distributions.Categorical(logits=outputs).sample()
+        bins = classes.unsqueeze(1) // self.strides % self.n_bins
+        return achieved + self._grid_values(bins)
+
+
 class MixtureHead(nn.Module):
     """
     A mixture of ``n_components`` diagonal Gaussians over the subgoal's offset from the current achieved goal (a
@@ -91,7 +190,8 @@ class MixtureHead(nn.Module):
     """
 
     fit_statistic_name = "subgoal_error"
-    needs_landmarks = False
+    needs_data = False
+    placed = True
 
     def __init__(self, goal_dim: int, n_components: int):
         super().__init__()
@@ -129,4 +229,4 @@ def _pick(values: th.Tensor, components: th.Tensor) -> th.Tensor:
     return values.gather(1, components.reshape(-1, 1, 1).expand(-1, 1, values.shape[2])).squeeze(1)
 
 
-SUBGOAL_HEADS = {"landmarks": LandmarkHead, "mixture": MixtureHead}
+SUBGOAL_HEADS = {"landmarks": LandmarkHead, "grid": GridHead, "mixture": MixtureHead}
