@@ -537,10 +537,10 @@ SUITES: dict[str, Suite] = {
     ),
     "hierarchical": Suite(
         "HGCSL against the offline defaults on OGBench's long-horizon datasets (large and giant navigate, medium "
-        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead and a landmark high level on "
-        "large-navigate (docs/ogbench.md)",
+        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead, a grid or landmark high level "
+        "and one without the horizon on large-navigate (docs/hierarchical.md)",
         runs=_hierarchical_runs(),
-        tables=(("plot_ogbench",),),
+        tables=(("plot_hierarchical",),),
     ),
     "offline-collapse": Suite(
         "Why offline success falls between checkpoints: the 5-bin time-varying policy, and 9 bins with state-then-future "

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from benchmarks.common import RESULTS_DIR
-from benchmarks.offline import plot_ogbench, plot_recipe
+from benchmarks.offline import plot_hierarchical, plot_ogbench, plot_recipe
 from benchmarks.paper import plot_figure3
 from benchmarks.robotics import plot_robotics
 from benchmarks.speed import plot_soak
@@ -26,6 +26,13 @@ def test_ogbench_tables_are_the_csv():
     assert plot_ogbench.tables(results) == between(DOCS / "ogbench.md", plot_ogbench.BEGIN, plot_ogbench.END)
     snippet = plot_ogbench.snippet_table(pd.read_csv(RESULTS_DIR / "ogbench_snippet.csv"), results)
     assert snippet == between(DOCS / "ogbench.md", plot_ogbench.SNIPPET_BEGIN, plot_ogbench.SNIPPET_END)
+
+
+def test_hierarchical_tables_are_the_csvs():
+    results = plot_hierarchical.select_runs(pd.read_csv(RESULTS_DIR / "ogbench.csv"))
+    blocks = plot_hierarchical.blocks(results, pd.read_csv(RESULTS_DIR / "subgoal_diagnostics.csv"))
+    for (begin, end), text in blocks.items():
+        assert text == between(DOCS / "hierarchical.md", begin, end)
 
 
 def test_robotics_tables_are_the_csv():

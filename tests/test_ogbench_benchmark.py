@@ -144,11 +144,10 @@ def test_the_plot_script_writes_the_figure_and_the_table(tiny: dict[str, Path], 
     # ours, then the published numbers in a table of their own (the tables stay narrow)
     assert "| dataset | steps | gcsl-paper |\n" in result.stdout and f"| {DATASET} | 10 | " in result.stdout
     assert "| dataset | OGBench GCBC (%) |" in result.stdout and f"| {DATASET} | 9 ± 6 |" in result.stdout
-    # the same tables between the page's markers, with a row per variant and its success at each evaluation
+    # the same tables between the page's markers (the figure has the evaluation steps)
     text = doc.read_text()
     assert text.startswith("intro\n\n") and text.endswith("\n\nafter\n") and "\nold\n" not in text
-    assert "| dataset | steps | gcsl-paper |" in text and "| variant | seeds | 5 steps | 10 steps |" in text
-    assert "| `gcsl-paper` | 1 | " in text
+    assert "| dataset | steps | gcsl-paper |" in text and "| variant | seeds |" not in text
     assert "| configuration | episodes | gradient steps | episodes per task | overall success (%) |" in text
     assert "| `gcsl-paper` | 3 | 10 | 1 | " in text  # the snippet's table: 3 episodes, 10 steps, 1 episode per task
 

@@ -201,6 +201,8 @@ VARIANTS.update(
         )
     }
 )
+# HGCSL's variants (docs/hierarchical.md; docs/ogbench.md has the flat ones)
+HGCSL_VARIANTS = tuple(name for name, (algorithm, _) in VARIANTS.items() if algorithm is HGCSL)
 # The variants evaluated with actions sampled from the policy (the others with its most likely ones, as OGBench)
 SAMPLED_EVALUATION = frozenset({"time-varying-5bins-sampled"})
 # Variants that train exactly as another one and only act otherwise: they evaluate its checkpoints
@@ -234,6 +236,14 @@ PUBLISHED: dict[str, dict[str, tuple[float, float]]] = {
         "CRL": (0.0, 1.0),
         "HIQL": (74.0, 6.0),
     },
+    "pointmaze-giant-navigate-v0": {
+        "GCBC": (1.0, 2.0),
+        "GCIVL": (0.0, 0.0),
+        "GCIQL": (0.0, 0.0),
+        "QRL": (68.0, 7.0),
+        "CRL": (27.0, 10.0),
+        "HIQL": (46.0, 9.0),
+    },
     "cube-single-play-v0": {
         "GCBC": (6.0, 2.0),
         "GCIVL": (53.0, 4.0),
@@ -251,7 +261,8 @@ PUBLISHED_SOURCE = (
     "(the paper itself was not readable here): the pointmaze rows in github.com/4rfvedc/nycu-rl-final page.md "
     "('Results', OGBench's baseline columns) and, for both navigate rows and cube-single-play (GCBC to CRL), "
     "Table 1 of Zhou, Dong & Kao, 'An Informational Curse of Horizon in Goal-Conditioned Policy Learning' (numbers "
-    "reported in Park et al. 2024); cube-single-play HIQL not found"
+    "reported in Park et al. 2024); pointmaze-giant-navigate from Table 1 of SAW (Zhou & Kao, arXiv:2505.14975), "
+    "which copies the same table; cube-single-play HIQL not found"
 )
 
 

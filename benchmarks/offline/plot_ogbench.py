@@ -3,10 +3,8 @@ Plot the OGBench benchmark (``benchmarks/offline/ogbench_offline.py``): one pane
 rate (%) against gradient steps, a line per variant (mean over seeds, standard deviation shaded), and OGBench's
 published GCBC number (after 1M gradient steps) as a dashed line. Writes the figure's tables into ``docs/ogbench.md``,
 between ``<!-- ogbench-results:begin -->`` and ``<!-- ogbench-results:end -->`` (and prints them): a summary, a row
-per dataset and a column per variant with the overall success at the variant's last step, mean +- std (seeds); the
-same rows with a column per method of OGBench's paper and its published number (``ogbench_offline.PUBLISHED``); then
-per dataset,
-a row per variant with its success at the evaluation steps that all variants share::
+per dataset and a column per variant with the overall success at the variant's last step, mean +- std (seeds), and
+the same rows with a column per method of OGBench's paper and its published number (``ogbench_offline.PUBLISHED``)::
 
     python -m benchmarks plot_ogbench [--csv benchmarks/results/ogbench.csv] [--figure docs/figures/ogbench.png] \\
         [--doc docs/ogbench.md] [--batch-size 256] [--snippet-csv benchmarks/results/ogbench_snippet.csv]
@@ -38,6 +36,7 @@ from benchmarks.common import (
 )
 from benchmarks.offline.ogbench_offline import (
     DATASETS,
+    HGCSL_VARIANTS,
     PUBLISHED_GCBC,
     PUBLISHED_METHODS,
     PUBLISHED_SOURCE,
@@ -56,18 +55,22 @@ SNIPPET_DATASET = "pointmaze-medium-navigate-v0"
 SNIPPET_LABELS = {OFFLINE_DEFAULTS_VARIANT: "offline defaults", "time-varying": "3 bins, no weights"}
 
 
-def select(results: pd.DataFrame, batch_size: int | None = None) -> pd.DataFrame:
+def select(results: pd.DataFrame, batch_size: int | None = None, variants: Sequence[str] | None = None) -> pd.DataFrame:
     """
     :param results: the rows of ``ogbench.csv``
     :param batch_size: the runs' batch size (None: the largest in ``results``)
-    :return: the rows of that batch size and, per dataset, of its largest ``dataset_episodes``, ordered as
-        ``ogbench_offline``'s datasets and variants (others after them), without the variants of docs/recipe.md's
-        fall study (``plot_recipe.FALL_CONFIGURATIONS``) other than the offline defaults
+    :param variants: the variants to keep; None: all but those of docs/recipe.md's fall study
+        (``plot_recipe.FALL_CONFIGURATIONS``) other than the offline defaults, and HGCSL's (docs/hierarchical.md)
+    :return: the rows of those variants, of that batch size and, per dataset, of its largest ``dataset_episodes``,
+        ordered as ``ogbench_offline``'s datasets and variants (others after them)
     """
     from benchmarks.offline.plot_recipe import FALL_CONFIGURATIONS
 
-    # docs/recipe.md's study of the fall after 25,000 steps has its own table and figure
-    results = results[~results["variant"].isin(set(FALL_CONFIGURATIONS) - {OFFLINE_DEFAULTS_VARIANT})]
+    if variants is None:  # the study of the fall after 25,000 steps and HGCSL have their own tables and figures
+        elsewhere = (set(FALL_CONFIGURATIONS) - {OFFLINE_DEFAULTS_VARIANT}) | set(HGCSL_VARIANTS)
+        results = results[~results["variant"].isin(elsewhere)]
+    else:
+        results = results[results["variant"].isin(variants)]
     results = results[results["batch_size"] == (results["batch_size"].max() if batch_size is None else batch_size)]
     largest = results.groupby("dataset")["dataset_episodes"].transform("max")
     results = results[results["dataset_episodes"] == largest]
@@ -173,18 +176,23 @@ def curve_table(runs: pd.DataFrame) -> str:
 
 
 def tables(results: pd.DataFrame) -> str:
-    """:return: the Markdown of the summary table (:func:`table_rows`), then each dataset's :func:`curve_table`"""
+    """
+    :return: the Markdown of the summary table (:func:`table_rows`) and of OGBench's published numbers (the figure
+        has every evaluation step; :func:`curve_table` makes a dataset's table of them)
+    """
     summary_rows = table_rows(results)
     ours = [column for column in summary_rows[0] if column not in PUBLISHED_LABELS.values()]
     published = ["dataset", *PUBLISHED_LABELS.values()]
-    summary = (
-        "Overall success (%) at each variant's last step, mean ± std (seeds):\n\n"
+    last = results[results["gradient_steps"] == results.groupby("dataset")["gradient_steps"].transform("max")]
+    episodes = " or ".join(str(count) for count in sorted(set(last["eval_episodes"])))
+    machines = ", ".join(sorted({str(machine) for machine in results["machine"].dropna()}))
+    return (
+        f"Overall success (%) at each variant's last step, mean ± std (seeds), batch {results['batch_size'].iloc[0]}, "
+        f"{episodes} episodes per task (machine: {machines}; the figure has every evaluation step):\n\n"
         f"{markdown_table(summary_rows, ours)}\n\n"
         "OGBench's published numbers (1M gradient steps at batch 1024), for comparison:\n\n"
         f"{markdown_table(summary_rows, published)}"
     )
-    curves = [curve_table(results[results["dataset"] == dataset]) for dataset in dict.fromkeys(results["dataset"])]
-    return "\n\n".join([summary, *curves])
 
 
 def snippet_table(snippet: pd.DataFrame, results: pd.DataFrame) -> str:
