@@ -222,19 +222,18 @@ def test_the_grid_head_labels_greedy_subgoal_and_placement():
     head.half_widths.copy_(th.tensor([2.0, 4.0]))
     achieved = th.tensor([[10.0, 10.0], [10.0, 10.0], [0.0, 0.0]])
     subgoals = th.tensor([[11.1, 5.0], [10.0, 10.0], [-9.0, 1.9]])  # bins (3, 0), (2, 2), clipped (0, 3)
-    assert head.labels(subgoals, achieved).tolist() == [3 * 5 + 0, 2 * 5 + 2, 0 * 5 + 3]
-    outputs = F.one_hot(head.labels(subgoals, achieved), 25).float() * 10
+    # A categorical sure of the joint class x_bin * 5 + y_bin: the nearest grid point's
+    outputs = F.one_hot(th.tensor([3 * 5 + 0, 2 * 5 + 2, 0 * 5 + 3]), 25).float() * 50
+    assert th.all(head.negative_log_likelihood(outputs, subgoals, achieved) < 1e-6)
+    assert head.fit_statistic(outputs, subgoals, achieved) == 1.0
     expected = th.tensor([[11.0, 6.0], [10.0, 10.0], [-2.0, 2.0]])
     assert th.equal(head.choose(outputs, achieved, deterministic=True), expected)
-    assert head.fit_statistic(outputs, subgoals, achieved) == 1.0
     th.manual_seed(0)
     sampled = head.choose(th.zeros(4000, 25), th.zeros(4000, 2), deterministic=False)
     assert len(th.unique(sampled, dim=0)) == 25  # every grid point drawn
     head.set_grid(th.tensor([[1.0, 0.0], [-3.0, 0.0]]))  # no move along y: a grid of any width there
     assert head.half_widths[1] == 1.0
-    for bad in (4, 65):
-        with pytest.raises(ValueError, match="subgoal_bins"):
-            GridHead(goal_dim=2, n_bins=bad)
+    assert GridHead(goal_dim=5, n_bins=9).n_outputs == 45  # 9 ** 5 > 4096 grid points: a categorical per dimension
 
 
 def test_the_grid_head_is_placed_from_the_data_trains_and_exports(episodes, tmp_path):

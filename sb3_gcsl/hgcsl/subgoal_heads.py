@@ -10,8 +10,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from torch import nn
 from torch.nn import functional as F
+
+from sb3_gcsl.common.action_heads import CategoricalHead
+from sb3_gcsl.common.discretization import ActionDiscretizer
 
 if TYPE_CHECKING:
     from sb3_gcsl.buffers import GCSLReplayBuffer
@@ -21,7 +25,7 @@ LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0
 PLACEMENT_SAMPLES = 20_000
 # The grid spans this quantile of the offsets' magnitude per dimension (the rarest, farthest ones are clipped to it)
 GRID_QUANTILE = 0.99
-# The largest grid (classes of GridHead's categorical)
+# The largest grid that GridHead's categorical models jointly (one categorical per dimension beyond)
 MAX_GRID_CLASSES = 4096
 
 
@@ -108,14 +112,14 @@ class LandmarkHead(nn.Module):
 
 class GridHead(nn.Module):
     """
-    A categorical over a grid of offsets from the current achieved goal: ``n_bins`` evenly spaced values per goal
-    dimension, symmetric around 0, jointly (``n_bins ** goal_dim`` classes), as GCSL's policy discretizes actions. The
-    grid spans the ``GRID_QUANTILE`` quantile of the offsets' magnitude in each dimension (``place``: the subgoals'
-    offsets in the data); its label for a subgoal is the nearest grid point per dimension. Greedy: the most likely
-    grid point. The grid is a buffer: saved with the model.
+    A categorical over a grid of offsets from the current achieved goal, as GCSL's policy discretizes actions
+    (``CategoricalHead``): ``n_bins`` evenly spaced values per goal dimension, jointly up to ``MAX_GRID_CLASSES``
+    combinations, else one categorical per dimension. The grid spans the ``GRID_QUANTILE`` quantile of the offsets'
+    magnitude in each dimension (``place``: the subgoals' offsets in the data); its label for a subgoal is the
+    nearest grid point. Greedy: the most likely grid point. The grid's widths are a buffer: saved with the model.
 
     :param goal_dim: size of a (flattened) goal
-    :param n_bins: grid values per goal dimension (odd, so that the achieved goal itself is a grid point)
+    :param n_bins: grid values per goal dimension
     """
 
     fit_statistic_name = "subgoal_accuracy"
@@ -123,16 +127,10 @@ class GridHead(nn.Module):
 
     def __init__(self, goal_dim: int, n_bins: int):
         super().__init__()
-        if n_bins % 2 == 0 or n_bins**goal_dim > MAX_GRID_CLASSES:
-            raise ValueError(
-                f"subgoal_bins must be odd with subgoal_bins ** goal_dim <= {MAX_GRID_CLASSES} (the goal has "
-                f"{goal_dim} dimensions), got {n_bins}: use fewer bins, or subgoal_head='mixture'."
-            )
-        self.goal_dim, self.n_bins = goal_dim, n_bins
-        self.n_outputs = n_bins**goal_dim
+        unit_box = spaces.Box(-1.0, 1.0, (goal_dim,), np.float32)
+        self.categorical = CategoricalHead(ActionDiscretizer(unit_box, n_bins, max_joint_actions=MAX_GRID_CLASSES))
+        self.n_outputs = self.categorical.n_outputs
         self.register_buffer("half_widths", th.zeros(goal_dim))
-        # Row-major strides: per-dimension bins <-> class index
-        self.register_buffer("strides", n_bins ** th.arange(goal_dim - 1, -1, -1), persistent=False)
 
     @property
     def placed(self) -> bool:
@@ -154,29 +152,22 @@ class GridHead(nn.Module):
         # A dimension the subgoals never move along keeps a grid of any width: its label is always the middle
         self.half_widths.copy_(th.where(half_widths > 0, half_widths, th.ones_like(half_widths)))
 
-    def _grid_values(self, bins: th.Tensor) -> th.Tensor:
-        """:return: the offsets of per-dimension bins, shape (batch, goal_dim)"""
-        return (bins.float() / (self.n_bins - 1) * 2.0 - 1.0) * self.half_widths
-
-    def labels(self, subgoals: th.Tensor, achieved: th.Tensor) -> th.Tensor:
-        """:return: the class of each subgoal's nearest grid point, shape (batch,)"""
-        scaled = ((subgoals - achieved) / self.half_widths + 1.0) / 2.0 * (self.n_bins - 1)
-        bins = scaled.round().clamp(0, self.n_bins - 1).long()
-        return (bins * self.strides).sum(dim=1)
+    def _scaled(self, subgoals: th.Tensor, achieved: th.Tensor) -> th.Tensor:
+        """:return: the subgoals' offsets from the achieved goals in grid units, clipped to [-1, 1]"""
+        return ((subgoals - achieved) / self.half_widths).clamp(-1.0, 1.0)
 
     def negative_log_likelihood(self, outputs: th.Tensor, subgoals: th.Tensor, achieved: th.Tensor) -> th.Tensor:
         """:return: the cross-entropy of each subgoal's nearest grid point, shape (batch,)"""
-        return F.cross_entropy(outputs, self.labels(subgoals, achieved), reduction="none")
+        return self.categorical.negative_log_likelihood(outputs, self._scaled(subgoals, achieved))
 
     def fit_statistic(self, outputs: th.Tensor, subgoals: th.Tensor, achieved: th.Tensor) -> th.Tensor:
         """:return: how often the most likely grid point is the subgoal's nearest"""
-        return (outputs.argmax(dim=1) == self.labels(subgoals, achieved)).float().mean()
+        return self.categorical.fit_statistic(outputs, self._scaled(subgoals, achieved))
 
     def choose(self, outputs: th.Tensor, achieved: th.Tensor, deterministic: bool) -> th.Tensor:
         """:return: the most likely grid point, or a sampled one, shape (batch, goal_dim)"""
-        classes = outputs.argmax(dim=1) if deterministic else th.distributions.Categorical(logits=outputs).sample()
-        bins = classes.unsqueeze(1) // self.strides % self.n_bins
-        return achieved + self._grid_values(bins)
+        offsets = self.categorical.mode(outputs) if deterministic else self.categorical.sample(outputs)
+        return achieved + offsets * self.half_widths
 
 
 class MixtureHead(nn.Module):
