@@ -50,7 +50,7 @@ def main_table(results: pd.DataFrame) -> str:
             row[dataset] = "-" if last.empty else f"{seeds_cell(100 * last['overall'], 1)} ({len(last)})"
         rows.append(row)
     for method in PUBLISHED_ROWS:
-        rows.append({"configuration": f"OGBench's {method} (published; 1M steps, batch 1024)"})
+        rows.append({"configuration": f"OGBench's {method} (published)"})
         rows[-1].update({dataset: published_cell(dataset, method) for dataset in DATASETS})
     return markdown_table(rows, ["configuration", *DATASETS])
 
