@@ -196,56 +196,23 @@ def _recipe_runs() -> tuple[Command, ...]:
 
 def _hierarchical_runs() -> tuple[Command, ...]:
     """
-    :return: HGCSL and the offline defaults on the long-horizon datasets, 3 seeds; on large-navigate, HGCSL's k, its
-        high level's distribution and its horizon input
+    :return: HGCSL (its mixture and grid high levels) and the offline defaults on the long-horizon datasets, 3 seeds;
+        on large-navigate, HGCSL's k, the landmarks and the mixture without the horizon input; the subgoal
+        diagnostics of each
     """
     evaluations = ("--eval-at", "10000", "20000", "25000", "30000", "40000")
     datasets = ("pointmaze-large-navigate-v0", "pointmaze-giant-navigate-v0", "pointmaze-medium-stitch-v0")
+    main, ablations = ("hgcsl", "hgcsl-grid"), ("hgcsl-k10", "hgcsl-k50", "hgcsl-landmarks", "hgcsl-time-invariant")
+    train = ("ogbench_offline", "--datasets")
     runs: list[Command] = [
-        (
-            "ogbench_offline",
-            "--datasets",
-            *datasets,
-            "--variants",
-            "hgcsl",
-            "time-varying-9bins-future-ema",
-            "--seeds",
-            seed,
-            *evaluations,
-        )
+        (*train, *datasets, "--variants", *main, "time-varying-9bins-future-ema", "--seeds", seed, *evaluations)
         for seed in ("0", "1", "2")
     ]
-    runs.append(
-        (
-            "ogbench_offline",
-            "--datasets",
-            datasets[0],
-            "--variants",
-            "hgcsl-k10",
-            "hgcsl-k50",
-            "hgcsl-landmarks",
-            "hgcsl-grid",
-            "hgcsl-time-invariant",
-            "--seeds",
-            "0",
-            *evaluations,
-        )
-    )
+    runs.append((*train, datasets[0], "--variants", *ablations, "--seeds", "0", *evaluations))
     # Where the subgoals go and how often the low level reaches them (reads the runs' 50,000-step checkpoints)
     diagnose = ("subgoal_diagnostics", "--datasets")
-    runs.append((*diagnose, *datasets, "--variants", "hgcsl", "--seeds", "0", "1", "2"))
-    runs.append(
-        (
-            *diagnose,
-            datasets[0],
-            "--variants",
-            "hgcsl-k10",
-            "hgcsl-k50",
-            "hgcsl-landmarks",
-            "hgcsl-grid",
-            "hgcsl-time-invariant",
-        )
-    )
+    runs.append((*diagnose, *datasets, "--variants", *main, "--seeds", "0", "1", "2"))
+    runs.append((*diagnose, datasets[0], "--variants", *ablations))
     return tuple(runs)
 
 
@@ -536,9 +503,9 @@ SUITES: dict[str, Suite] = {
         tables=(("plot_recipe",),),
     ),
     "hierarchical": Suite(
-        "HGCSL against the offline defaults on OGBench's long-horizon datasets (large and giant navigate, medium "
-        "stitch), 50,000 gradient steps, 3 seeds; subgoals 10, 25 and 50 steps ahead, a grid or landmark high level "
-        "and one without the horizon on large-navigate (docs/hierarchical.md)",
+        "HGCSL (a mixture or grid high level) against the offline defaults on OGBench's long-horizon datasets (large "
+        "and giant navigate, medium stitch), 50,000 gradient steps, 3 seeds; subgoals 10 and 50 steps ahead, landmarks "
+        "and no horizon input on large-navigate (docs/hierarchical.md)",
         runs=_hierarchical_runs(),
         tables=(("plot_hierarchical",),),
     ),
