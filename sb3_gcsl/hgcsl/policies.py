@@ -37,7 +37,7 @@ class HGCSLPolicy(GCSLPolicy):
     :param subgoal_steps: steps from a state to its subgoal (k; HIQL on point mazes: 25)
     :param subgoal_head: the high level's distribution, ``"mixture"``, ``"grid"`` or ``"landmarks"``
     :param n_landmarks: number of landmarks (``"landmarks"``)
-    :param subgoal_bins: grid values per goal dimension (``"grid"``; odd)
+    :param subgoal_bins: grid values per goal dimension (``"grid"``; an odd number has the achieved goal as a point)
     :param n_components: number of Gaussians (``"mixture"``)
     :param subgoal_net_arch: hidden layer sizes of the high level's MLP; None: the policy's ``net_arch``
     :param kwargs: ``GCSLPolicy``'s keyword arguments (``net_arch``, ``n_bins``, ``action_head``,
