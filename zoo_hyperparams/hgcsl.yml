@@ -4,7 +4,7 @@
 #
 # Every entry has the library's defaults (gcsl.yml's gymnasium-robotics entries) with subgoals a fifth of the
 # episode ahead: 10 of GoalFourRooms-v0's 50 steps, 60 of PointMaze_UMaze-v3's 300. HGCSL is built for long horizons
-# offline (docs/ogbench.md); these entries make it run online through the zoo.
+# offline (docs/hierarchical.md); these entries make it run online through the zoo.
 
 GoalFourRooms-v0:
   n_timesteps: !!float 2e5
