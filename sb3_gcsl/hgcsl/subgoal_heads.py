@@ -2,8 +2,8 @@
 HGCSL's distributions over subgoals: a categorical over landmarks of the data (``"landmarks"``), a categorical over a
 grid of offsets from the current achieved goal (``"grid"``, GCSL's discretized actions one level up), or a mixture of
 Gaussians around the current achieved goal (``"mixture"``). Each can put its mass on several distinct subgoals (two
-routes around a wall), where one Gaussian would average them into the wall. A head whose ``needs_data`` is True is
-placed once, at HGCSL's first gradient step (``place``), from the relabeled data.
+routes around a wall), where one Gaussian would average them into the wall. A head that is not ``placed`` yet
+is placed once, at HGCSL's first gradient step (``place``), from the relabeled data.
 """
 
 from typing import TYPE_CHECKING
@@ -58,7 +58,6 @@ class LandmarkHead(nn.Module):
     """
 
     fit_statistic_name = "subgoal_accuracy"
-    needs_data = True
 
     def __init__(self, goal_dim: int, n_landmarks: int):
         super().__init__()
@@ -123,7 +122,6 @@ class GridHead(nn.Module):
     """
 
     fit_statistic_name = "subgoal_accuracy"
-    needs_data = True
 
     def __init__(self, goal_dim: int, n_bins: int):
         super().__init__()
@@ -181,7 +179,6 @@ class MixtureHead(nn.Module):
     """
 
     fit_statistic_name = "subgoal_error"
-    needs_data = False
     placed = True
 
     def __init__(self, goal_dim: int, n_components: int):
